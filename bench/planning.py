@@ -29,15 +29,21 @@ planner: the p50 (and p90) of ``fast-downward`` plans on the ordered N = 10
 task, idle, then while K threads plan the same task in a loop with
 ``--engine`` (default ``up:fast-downward-opt``: UP's engine, whose executable
 runs without holding the process-wide UP lock). Target: busy p50 <= 1.5 x idle.
+The planner scheduling policy in force (heavy planners, their slots and
+niceness: ``VSL_SP_HEAVY_PLANNERS``...) is printed with the load average;
+``--no-policy`` switches it off (no planner heavy), for a before/after in one
+session.
 
 Usage: ``python bench/planning.py [--repeat 5] [--sizes 3 10 30 100] [--json PATH]``,
-``python bench/planning.py --parallel 3 [--repeat 30] [--engine up:fast-downward-opt]``.
+``python bench/planning.py --parallel 3 [--repeat 30] [--engine up:fast-downward-opt]
+[--no-policy]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -48,7 +54,15 @@ from typing import Any
 
 import up_fast_downward
 
-from vsl_sp.planning import PlanningTask, build_task, plan, write_pddl
+from vsl_sp.planning import (
+    PlanningTask,
+    SchedulingPolicy,
+    build_task,
+    plan,
+    scheduling_policy,
+    set_scheduling_policy,
+    write_pddl,
+)
 from vsl_sp.planning.pddl_io import write_up_pddl
 from vsl_sp.planning.planners._compile import compile_constraints, drop_goal_implied
 from vsl_sp.planning.up_model import UP_LOCK, to_up
@@ -209,12 +223,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None, metavar="PATH")
     ap.add_argument("--parallel", type=int, default=0, metavar="K")
     ap.add_argument("--engine", default="up:fast-downward-opt")
+    ap.add_argument("--no-policy", action="store_true",
+                    help="no planner is heavy: every plan runs at once, at normal priority")
     args = ap.parse_args(argv)
+    if args.no_policy:
+        set_scheduling_policy(SchedulingPolicy(heavy=frozenset()))
     plan(make_task(3, True))  # warm-up: imports, UP environment, FD translator modules
     if args.parallel:
+        policy = scheduling_policy()
+        load_before = os.getloadavg()
         row = bench_parallel(args.parallel, args.repeat, args.engine)
+        row["load_average"] = [load_before, os.getloadavg()]
+        row["policy"] = {
+            "heavy": "auto" if policy.heavy is None else sorted(policy.heavy),
+            "slots": policy.slots, "nice": policy.nice,
+            "engine_heavy": policy.is_heavy(args.engine),
+        }
         print(f"fast-downward (N=10, ordered) over {args.repeat} plans; {args.parallel} "
               f"threads planning with {row['engine']} ({row['background_plans']} plans)")
+        print(f"  policy: {row['policy']}")
+        print("  load average (1, 5, 15 min) before: {:.2f} {:.2f} {:.2f}, after: "
+              "{:.2f} {:.2f} {:.2f}".format(*load_before, *os.getloadavg()))
         for key in ("idle_p50", "idle_p90", "busy_p50", "busy_p90"):
             print(f"  {key:>9}: {row[key] * 1000:8.1f} ms")
         print(f"  busy p50 / idle p50: {row['ratio_p50']:.2f}")

@@ -26,6 +26,9 @@ an :class:`ExternalPlanner` of the ``external`` registry passed by the caller
 
 Every planner child process runs in its own process group, dies with this
 process (even on ``kill -9``) and at its own deadline (:mod:`._process`).
+Heavy planners (by default the optimal UP engines) run at most
+``VSL_SP_HEAVY_PLANNER_SLOTS`` at once, their children nice-d, so that quick
+plans keep the CPU (:mod:`._schedule`).
 
 Outcomes
 --------
@@ -72,6 +75,13 @@ from vsl_sp.planning.planners._external import (
 )
 from vsl_sp.planning.planners._fast_downward import solve_fast_downward
 from vsl_sp.planning.planners._output import plan_from_output
+from vsl_sp.planning.planners._schedule import (
+    SchedulingPolicy,
+    planner_slot,
+    policy_from_env,
+    scheduling_policy,
+    set_scheduling_policy,
+)
 from vsl_sp.planning.planners._up_engine import is_up_planner, solve_up_engine, up_planner_names
 from vsl_sp.planning.problem import PlanningTask
 from vsl_sp.planning.validate import ensure_valid
@@ -84,12 +94,16 @@ __all__ = [
     "ExternalPlanner",
     "PlanResult",
     "PlanStatus",
+    "SchedulingPolicy",
     "available_planners",
     "configured_external_planners",
     "load_external_planners",
     "parse_external_planners",
     "plan",
     "plan_from_output",
+    "policy_from_env",
+    "scheduling_policy",
+    "set_scheduling_policy",
 ]
 
 DEFAULT_PLANNER = "fast-downward"
@@ -189,22 +203,21 @@ def plan(
     start = time.perf_counter()
     registry = dict(external or {})
     timings: dict[str, float] = {}
+    name = planner[3:] if planner.startswith("up:") else planner
+    if planner not in registry and planner != DEFAULT_PLANNER and not is_up_planner(name):
+        raise UnknownPlannerError(
+            f"unknown planner {planner!r}; available: " + ", ".join(available_planners(registry)),
+            details={"planner": planner},
+        )
     try:
-        if planner in registry:
-            outcome = solve_external(
-                task, registry[planner], min(timeout_s, registry[planner].timeout_s)
-            )
-        elif planner == DEFAULT_PLANNER:
-            outcome = solve_fast_downward(task, timeout_s)
-        else:
-            name = planner[3:] if planner.startswith("up:") else planner
-            if not is_up_planner(name):
-                raise UnknownPlannerError(
-                    f"unknown planner {planner!r}; available: "
-                    + ", ".join(available_planners(registry)),
-                    details={"planner": planner},
-                )
-            outcome = solve_up_engine(task, name, timeout_s)
+        with planner_slot(planner, timeout_s) as left_s:
+            if planner in registry:
+                limit = min(left_s, registry[planner].timeout_s)
+                outcome = solve_external(task, registry[planner], limit)
+            elif planner == DEFAULT_PLANNER:
+                outcome = solve_fast_downward(task, left_s)
+            else:
+                outcome = solve_up_engine(task, name, left_s)
     except UnsolvableError as exc:
         return _no_plan(PlanStatus.UNSOLVABLE, planner, exc, start)
     except PlannerTimeoutError as exc:

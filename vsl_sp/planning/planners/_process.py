@@ -13,6 +13,10 @@ runs then):
   and then kills its whole group, and it kills the group itself at the child's
   own deadline (``timeout_s``), whatever the parent does.
 
+A child can be started ``nice``-d (``nice``, by default
+:func:`._schedule.current_nice`: the heavy-planner policy): the watchdog
+lowers its own priority before it starts the command, which inherits it.
+
 No code runs between ``fork`` and ``exec`` (no ``preexec_fn``): this process
 has threads (the server's, MuJoCo's render thread), and a forked child that
 runs Python before ``exec`` can deadlock on a lock another thread held at the
@@ -35,13 +39,16 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from vsl_sp.planning.planners._schedule import current_nice
+
 __all__ = ["WATCHDOG", "ProcessOutput", "ProcessTimeoutError", "run_process"]
 
 
-#: The watchdog (argv: parent pid, deadline as time.time(), "--", command...).
+#: The watchdog (argv: parent pid, deadline as time.time(), niceness, "--", command...).
 WATCHDOG = """
 import ctypes, os, signal, subprocess, sys, time
-parent, deadline, command = int(sys.argv[1]), float(sys.argv[2]), sys.argv[4:]
+parent, deadline, nice = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+command = sys.argv[5:]
 def die(*_):
     os.killpg(0, signal.SIGKILL)
 signal.signal(signal.SIGTERM, die)
@@ -51,6 +58,8 @@ except (OSError, AttributeError):
     pass
 if os.getppid() != parent:
     die()
+if nice:
+    os.nice(nice)
 child = subprocess.Popen(command)
 try:
     code = child.wait(timeout=max(deadline - time.time(), 0.0))
@@ -101,10 +110,13 @@ def run_process(
     timeout_s: float,
     stdin_text: str | None = None,
     cwd: str | None = None,
+    nice: int | None = None,
 ) -> ProcessOutput:
     """Run ``command`` (no shell) and wait at most ``timeout_s`` seconds.
 
-    Every child runs under the watchdog (see the module documentation).
+    Every child runs under the watchdog (see the module documentation),
+    ``nice`` levels below this process (default: :func:`._schedule.current_nice`,
+    what the heavy-planner policy says for the current plan).
 
     Raises
     ------
@@ -116,10 +128,13 @@ def run_process(
     argv = [str(c) for c in command]
     if shutil.which(argv[0]) is None:
         raise FileNotFoundError(f"no such executable: {argv[0]!r}")
+    niceness = current_nice() if nice is None else nice
     if _WATCHED:
         deadline = time.time() + max(timeout_s, 0.001)
         argv = [sys.executable, "-I", "-S", "-c", WATCHDOG, str(os.getpid()), repr(deadline),
-                "--", *argv]
+                str(niceness), "--", *argv]
+    elif niceness and shutil.which("nice"):  # pragma: no cover - not Linux
+        argv = ["nice", "-n", str(niceness), *argv]
     proc = subprocess.Popen(
         argv,
         stdin=subprocess.PIPE if stdin_text is not None else subprocess.DEVNULL,
