@@ -13,6 +13,7 @@ import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from datetime import UTC
 from pathlib import Path
 from typing import Any
 
@@ -21,13 +22,14 @@ from numpy.typing import NDArray
 from sqlalchemy.orm import Session
 
 from services import store
-from services.codec import plan_steps_to_json, state_to_json
+from services.codec import iso_utc, plan_steps_to_json, state_to_json
 from services.db.models import PlanRow, new_id
 from services.errors import ConflictError
 from services.images import decode_upload, encode_png
 from services.planners import VSL_PLANNER, PlannerRegistry
 from services.scenes import SceneRegistry, check_camera, live_scene
 from services.settings import Settings
+from services.store import StoredDomain
 from services.vsl import stored_domain
 from vsl_sp.errors import InvalidPlanError, PlanningError, StraddlingObjectError, VslError
 from vsl_sp.learning import reproduce
@@ -41,6 +43,7 @@ from vsl_sp.perception import (
 from vsl_sp.planning import (
     PddlFiles,
     PlanningTask,
+    Provenance,
     build_task,
     plan,
     validate_plan,
@@ -201,6 +204,17 @@ def check_task_colors_present(task_model: TaskModel, state: SymbolicState) -> No
         )
 
 
+def plan_provenance(db: Session, task_id: str, domain: StoredDomain) -> Provenance:
+    """Where a plan's task came from, as stored: its demonstrations, the newest's time
+    (UTC, to the second) and the operations each action of ``domain`` was learned from."""
+    count, newest = store.task_learned(db, task_id)
+    learned_at = None
+    if newest is not None:
+        moment = newest if newest.tzinfo is not None else newest.replace(tzinfo=UTC)
+        learned_at = iso_utc(moment.astimezone(UTC).replace(microsecond=0))
+    return Provenance(demonstrations=count, learned_at=learned_at, operations=domain.operations)
+
+
 def make_plan(
     domain: Mapping[str, ActionModel],
     task_model: TaskModel,
@@ -212,8 +226,12 @@ def make_plan(
     timeout_s: float,
     use_order: bool,
     order_encoding: str = "constraints",
+    provenance: Provenance | None = None,
 ) -> PlanOutcome:
     """Ground the task on ``state`` and find a validated plan.
+
+    ``provenance`` (how many demonstrations, when, the operations of each
+    action) is printed in the PDDL files' comments (:func:`plan_provenance`).
 
     With ``order_encoding="preconditions"`` (and ``use_order``) the rules the
     task kept conditions in are written as action preconditions instead of
@@ -234,9 +252,10 @@ def make_plan(
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
     if use_order and order_encoding == "preconditions":
-        ptask = precondition_task(domain, state, task_model)
+        ptask = precondition_task(domain, state, task_model, provenance=provenance)
     else:
-        ptask = build_task(domain, state, task_model, use_order=use_order)
+        ptask = build_task(domain, state, task_model, use_order=use_order,
+                           provenance=provenance)
     timings["ground"] = time.perf_counter() - t0
     t = time.perf_counter()
     files = write_pddl(ptask)
@@ -350,8 +369,9 @@ def plan_task(
     t = time.perf_counter()
     perceived = perceive_state(image, cam)
     t_perc = time.perf_counter() - t
+    domain = stored_domain(db)
     outcome = make_plan(
-        stored_domain(db).models,
+        domain.models,
         task_model,
         [d.demonstration for d in store.demonstrations(db, task.id)],
         perceived.state,
@@ -360,6 +380,7 @@ def plan_task(
         timeout_s=timeout,
         use_order=use_order,
         order_encoding=order_encoding,
+        provenance=plan_provenance(db, task.id, domain),
     )
     plan_id = new_id()
     files = write_artifacts(settings.artifacts_dir, plan_id, outcome, perceived)

@@ -11,6 +11,7 @@ import re
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from datetime import datetime
 from typing import Any, TypeVar
 
 from sqlalchemy import func, select, text, update
@@ -316,12 +317,16 @@ class StoredDomain:
     support
         Per action, per precondition and effect literal, how many operations
         of each source support it (empty before any demonstration).
+    operations
+        ``(action, n)``: how many demonstrated operations each action was
+        learned from (empty for a domain stored before revision 0007).
     """
 
     models: dict[str, ActionModel]
     n_operations: int
     version: int
     support: dict[str, Any] = field(default_factory=dict)
+    operations: tuple[tuple[str, int], ...] = ()
 
 
 def demonstrations_version(db: Session) -> int:
@@ -361,22 +366,26 @@ def set_domain(
     n_operations: int,
     version: int,
     support: dict[str, Any] | None = None,
+    operations: Sequence[tuple[str, int]] = (),
 ) -> None:
     """Store the newly learned shared domain, learned at demonstrations ``version``.
 
     ``support``: per action and literal, how many operations of each source
     (tutor, robot) support it (:func:`vsl_sp.learning.literal_support`).
+    ``operations``: ``(action, n)``, how many demonstrated operations each
+    action was learned from (:func:`vsl_sp.planning.operations_per_action`).
     """
     actions = [action_model_to_json(m) for m in models.values()]
+    counts = {name: int(n) for name, n in operations}
     row = db.get(DomainRow, DOMAIN_ROW_ID)
     if row is None:
         db.add(
             DomainRow(id=DOMAIN_ROW_ID, version=version, n_operations=n_operations,
-                      actions=actions, support=support)
+                      actions=actions, support=support, operations=counts)
         )
     else:
         row.version, row.n_operations, row.actions = version, n_operations, actions
-        row.support = support
+        row.support, row.operations = support, counts
     db.flush()
 
 
@@ -386,8 +395,19 @@ def get_domain(db: Session) -> StoredDomain:
     if row is None:
         return StoredDomain({}, 0, 0)
     models = [action_model_from_json(a) for a in row.actions]
+    operations = tuple(sorted((str(k), int(v)) for k, v in (row.operations or {}).items()))
     return StoredDomain({m.name: m for m in models}, row.n_operations, row.version,
-                        row.support or {})
+                        row.support or {}, operations)
+
+
+def task_learned(db: Session, task_id: str) -> tuple[int, datetime | None]:
+    """How many demonstrations ``task_id`` has, and when the newest was stored."""
+    count, newest = db.execute(
+        select(func.count(), func.max(DemonstrationRow.created_at)).where(
+            DemonstrationRow.task_id == task_id
+        )
+    ).one()
+    return int(count or 0), newest
 
 
 # -------------------------------------------------------------------------- skills

@@ -40,7 +40,7 @@ from vsl_sp.learning import (
     step_from_pair,
 )
 from vsl_sp.perception import CameraModel, PairObservation, builtin_camera, perceive_pair
-from vsl_sp.planning import PlanningTask, write_pddl
+from vsl_sp.planning import PlanningTask, Provenance, operations_per_action, write_pddl
 from vsl_sp.symbols import (
     ActionModel,
     Demonstration,
@@ -204,13 +204,20 @@ def learn_all(
                    support=support)
 
 
-def domain_pddl(domain: Mapping[str, ActionModel]) -> str:
-    """The PDDL domain file of the shared action library (no problem attached)."""
+def domain_pddl(
+    domain: Mapping[str, ActionModel], operations: Sequence[tuple[str, int]] = ()
+) -> str:
+    """The PDDL domain file of the shared action library (no problem attached).
+
+    ``operations``: ``(action, n)``, printed above each action
+    (``;; learned from 3 operations: far -> near``).
+    """
     placeholder = PlanningTask(
         name="action-library",
         models=tuple(domain[n] for n in sorted(domain)),
         init=SymbolicState(frozenset({"b_object"}), frozenset()),
         goal=(),
+        provenance=Provenance(operations=tuple(operations)),
     )
     return write_pddl(placeholder).domain
 
@@ -231,7 +238,7 @@ def stored_domain_pddl(db: Session) -> str:
     domain = store.get_domain(db)
     if not domain.models:
         raise NotFoundError("no action has been learned yet: submit a demonstration first")
-    return domain_pddl(domain.models)
+    return domain_pddl(domain.models, domain.operations)
 
 
 @dataclass(frozen=True)
@@ -340,7 +347,9 @@ def submit_demonstration_ops(
     )
     version = len(everything) + 1
     n_ops = sum(len(d.operations) for _, d in stored) + len(perceived.demonstration.operations)
-    store.set_domain(db, learned.domain, n_ops, version, learned.support)
+    op_counts = operations_per_action([*(d for _, d in stored), learned.labelled],
+                                      learned.domain.values())
+    store.set_domain(db, learned.domain, n_ops, version, learned.support, op_counts)
     if learned.task is not None:
         rules = learned.rule_learning.as_dict() if learned.rule_learning is not None else None
         store.set_task_model(db, task, learned.task, version, rules)

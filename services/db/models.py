@@ -110,7 +110,8 @@ class DomainRow(Base):
 
     ``version`` is the number of stored demonstrations it was learned from
     (the demonstrations version); ``actions`` the models
-    (:func:`services.codec.action_model_to_json` each).
+    (:func:`services.codec.action_model_to_json` each); ``operations`` how many
+    demonstrated operations each was learned from (printed in the PDDL files).
     """
 
     __tablename__ = "learned_domain"
@@ -123,6 +124,8 @@ class DomainRow(Base):
     n_operations: Mapped[int] = mapped_column(Integer)
     actions: Mapped[list[dict[str, Any]]] = mapped_column(JSON)
     support: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    operations: Mapped[dict[str, int] | None] = mapped_column(JSON, nullable=True)
+    """Action name -> how many demonstrated operations it was learned from (revision 0007)."""
 
 
 class SkillRow(Base):

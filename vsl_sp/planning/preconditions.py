@@ -33,7 +33,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import replace
 
 from vsl_sp.errors import InvalidInputError
-from vsl_sp.planning.problem import PlanningTask, build_task
+from vsl_sp.planning.problem import PlanningTask, Provenance, build_task
 from vsl_sp.symbols import (
     FAR,
     VARIABLE,
@@ -75,6 +75,7 @@ def precondition_task(
     task: TaskModel,
     *,
     name: str | None = None,
+    provenance: Provenance | None = None,
 ) -> PlanningTask:
     """Ground ``task`` on ``state`` with its rules' conditions as preconditions.
 
@@ -89,13 +90,15 @@ def precondition_task(
         the result is the task without order.
     name
         Problem name (default: the task's name).
+    provenance
+        Where the task came from (PDDL comments), as for ``build_task``.
 
     Raises
     ------
     InvalidInputError
         As :func:`~vsl_sp.planning.problem.build_task`.
     """
-    base = build_task(models, state, task, use_order=False, name=name)
+    base = build_task(models, state, task, use_order=False, name=name, provenance=provenance)
     notes = list(base.notes)
     stems_in_scene = {_stem(c) for c in state.colors.values()}
     conditioned: list[Rule] = []

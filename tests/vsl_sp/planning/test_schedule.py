@@ -9,7 +9,6 @@ from __future__ import annotations
 import os
 import threading
 import time
-from pathlib import Path
 
 import pytest
 
@@ -64,7 +63,7 @@ def test_policy_from_the_environment():
     assert not policy_from_env({"VSL_SP_HEAVY_PLANNERS": "none"}).is_heavy("fast-downward-opt")
     for env in ({"VSL_SP_HEAVY_PLANNER_SLOTS": "0"}, {"VSL_SP_HEAVY_PLANNER_SLOTS": "two"},
                 {"VSL_SP_HEAVY_PLANNER_NICE": "20"}, {"VSL_SP_HEAVY_PLANNER_NICE": "-1"}):
-        with pytest.raises(InvalidInputError, match="VSL_SP_HEAVY_PLANNER|slots|niceness"):
+        with pytest.raises(InvalidInputError, match=r"VSL_SP_HEAVY_PLANNER|slots|niceness"):
             policy_from_env(env)
     set_scheduling_policy(listed)
     assert scheduling_policy() is listed
