@@ -10,7 +10,12 @@ from collections.abc import Mapping
 
 from services.settings import Settings
 from vsl_sp.errors import UnknownPlannerError
-from vsl_sp.planning import DEFAULT_PLANNER, ExternalPlanner, available_planners
+from vsl_sp.planning import (
+    DEFAULT_PLANNER,
+    ExternalPlanner,
+    available_planners,
+    scheduling_policy,
+)
 
 #: The internal VSL planner: replay a task's demonstration on the new scene (no PDDL search).
 VSL_PLANNER = "vsl"
@@ -35,6 +40,9 @@ class PlannerRegistry:
             for name, p in settings.external_planners.items()
         }
         self._names = [*available_planners(self.external), VSL_PLANNER]
+        # The heavy-planner scheduling policy (VSL_SP_HEAVY_PLANNER*): a bad value
+        # stops the start-up here rather than failing every plan later.
+        self.scheduling = scheduling_policy()
 
     def names(self) -> list[str]:
         """Every planner name a request may use (default first)."""
