@@ -35,14 +35,18 @@ execution is the three-step "pull in order" plan on its own 3-cube scene.
 Usage: ``python bench/service.py --jobs [--executions 3] [--json PATH]``.
 ``memory`` reports the server's RSS per live scene (``--scenes`` scenes each
 built, observed and moved by the tutor, after a warm-up scene) and its RSS
-every quarter of ``--mixed`` seeded mixed requests (new scenes beyond the
-live-scene limit, observations, tutor moves, rollouts, reads); a 5xx is an
-error. ``idle`` reports ``/health`` p50/p99 with no idle connection and with
+every ``--mark-every`` (200) of ``--mixed`` seeded mixed requests (new scenes
+beyond the live-scene limit, observations, tutor moves, rollouts, plans, reads), and
+the growth after the first mark (the warm-up); a 5xx is an error. With
+``--tracemalloc`` it runs the app in this process instead (``--only memory``
+implied) and prints the largest growths of Python allocations between the
+warm-up mark and the last one. ``idle`` reports ``/health`` p50/p99 with no idle connection and with
 ``--idle`` idle ones open (half silent, half a partial request head), and how
 many of those the server has closed 12 s later.
 
 Usage: ``python bench/service.py [--only throughput memory idle] [--requests 48]
-[--clients 1 4 16] [--workers 1] [--scenes 8] [--mixed 1000] [--idle 500] [--json PATH]``.
+[--clients 1 4 16] [--workers 1] [--scenes 8] [--mixed 1000] [--mark-every 200]
+[--tracemalloc] [--idle 500] [--json PATH]``.
 """
 
 from __future__ import annotations
@@ -407,17 +411,33 @@ def _percentile(ms: list[float], q: float) -> float:
     return ms[min(len(ms) - 1, max(0, round(q * len(ms)) - 1))]
 
 
-def bench_memory(url: str, pid: int, n_scenes: int, n_mixed: int) -> dict[str, Any]:
+def bench_memory(
+    url: str,
+    pid: int,
+    n_scenes: int,
+    n_mixed: int,
+    mark_every: int = 200,
+    client: Any = None,
+    trace: bool = False,
+) -> dict[str, Any]:
     """RSS per live scene (built, observed, one tutor move) and RSS through mixed requests.
 
     The mixed requests (seeded) rotate over new scenes (so live scenes are evicted
-    and rebuilt), ground truth, observations, tutor moves, rollouts and health.
+    and rebuilt), ground truth, observations, tutor moves, rollouts, plans (a task
+    learned from one pull; 422 where its colour is already near is fine) and health.
+    RSS is taken every ``mark_every`` mixed requests; the first ``mark_every``
+    are the warm-up, and ``rss_growth_after_warmup_mb`` is the last mark less the
+    first after it. ``client``: an httpx-like client to use instead of one on
+    ``url`` (the in-process app of ``--tracemalloc``); ``trace``: take a
+    tracemalloc snapshot at each mark and report the largest growths of Python
+    allocations between the warm-up mark and the last one.
     """
     import random
+    import tracemalloc
 
     out: dict[str, Any] = {}
     cubes = [{"color": "orange", "zone": "far"}, {"color": "green", "zone": "near"}]
-    with httpx.Client(base_url=url, timeout=300) as c:
+    with client if client is not None else httpx.Client(base_url=url, timeout=300) as c:
 
         def scene(seed: int) -> str:
             sid: str = _post(c, "/scenes", {"objects": cubes, "seed": seed})["id"]
@@ -425,7 +445,12 @@ def bench_memory(url: str, pid: int, n_scenes: int, n_mixed: int) -> dict[str, A
 
         first = scene(1000)  # warm-up: the process's one GL context and first scene
         c.get(f"/scenes/{first}/observation")
-        _post(c, f"/scenes/{first}/tutor", {"action": "pull", "object": "orange"})
+        move = _post(c, f"/scenes/{first}/tutor", {"action": "pull", "object": "orange"})
+        # A learned task to plan in the mix (and a first plan, warming the planners up).
+        task = _post(c, "/tasks", {"name": "memory bench"})["id"]
+        op = {"action": "pull", "pre_png": move["pre_png"], "post_png": move["post_png"]}
+        _post(c, f"/tasks/{task}/demonstrations", {"operations": [op]})
+        _post(c, f"/tasks/{task}/plans", {"scene_id": scene(1001)})
         base = rss_mb(pid)
         ids = []
         for k in range(n_scenes):
@@ -447,6 +472,7 @@ def bench_memory(url: str, pid: int, n_scenes: int, n_mixed: int) -> dict[str, A
         rollout = skill[0]["name"] if skill else None
         rng = random.Random(0)
         marks: list[tuple[int, float]] = [(0, rss_mb(pid))]
+        snapshots: list[Any] = []
         statuses: dict[int, int] = {}
         for i in range(1, n_mixed + 1):
             x = rng.random()
@@ -465,14 +491,40 @@ def bench_memory(url: str, pid: int, n_scenes: int, n_mixed: int) -> dict[str, A
                 r = c.get(f"/scenes/{sid}")
             elif x < 0.65 and rollout is not None:
                 r = c.post(f"/skills/{rollout}/rollout", json={"dt": 0.01})
+            elif x < 0.75:
+                r = c.post(f"/tasks/{task}/plans", json={"scene_id": sid})
             else:
                 r = c.get("/health")
             statuses[r.status_code] = statuses.get(r.status_code, 0) + 1
-            if i % max(1, n_mixed // 4) == 0:
+            if i % max(1, mark_every) == 0 or i == n_mixed:
                 marks.append((i, rss_mb(pid)))
-                print(f"memory: after {i:5d} mixed requests RSS {marks[-1][1]:.0f} MB", flush=True)
+                traced = ""
+                if trace:
+                    snapshots.append(tracemalloc.take_snapshot())
+                    heap = tracemalloc.get_traced_memory()[0] / 2**20
+                    own = tracemalloc.get_tracemalloc_memory() / 2**20
+                    traced = f", Python heap {heap:.1f} MB (tracemalloc's own {own:.0f} MB in RSS)"
+                print(f"memory: after {i:5d} mixed requests RSS {marks[-1][1]:.0f} MB{traced}",
+                      flush=True)
         out["mixed_requests"] = n_mixed
         out["rss_marks_mb"] = marks
+        if len(marks) >= 3:
+            out["rss_growth_after_warmup_mb"] = marks[-1][1] - marks[1][1]
+            print(f"memory: RSS growth after the warm-up ({marks[1][0]} requests): "
+                  f"{out['rss_growth_after_warmup_mb']:+.1f} MB", flush=True)
+        if len(snapshots) >= 2:
+            stats = snapshots[-1].compare_to(snapshots[0], "traceback")
+            top = [st for st in stats if st.size_diff > 0][:8]
+            out["tracemalloc_growth"] = [
+                {"kib": round(st.size_diff / 1024, 1), "count": st.count_diff,
+                 "where": [str(f) for f in st.traceback[-3:]]}
+                for st in top
+            ]
+            print(f"memory: largest Python allocation growths from request {marks[1][0]} "
+                  f"to {marks[-1][0]}:")
+            for row in out["tracemalloc_growth"]:
+                print(f"  {row['kib']:+9.1f} KiB {row['count']:+6d} blocks  "
+                      + " <- ".join(reversed(row["where"])))
         out["statuses"] = statuses
         out["errors"] = sum(n for st, n in statuses.items() if st >= 500)
     return out
@@ -541,6 +593,38 @@ def bench_idle_connections(url: str, n_idle: int, n_requests: int) -> dict[str, 
     return res
 
 
+def _memory_in_process(args: argparse.Namespace) -> dict[str, Any]:
+    """The memory section against the app in this process, with tracemalloc on."""
+    import tracemalloc
+
+    from fastapi.testclient import TestClient
+
+    from services.app import create_app
+    from services.settings import Settings
+
+    tracemalloc.start(12)
+    with tempfile.TemporaryDirectory(prefix="vsl-sp-bench-") as d:
+        settings = Settings(database_url=f"sqlite:///{Path(d) / 'bench.db'}",  # type: ignore[call-arg]
+                            artifacts_dir=Path(d) / "artifacts", teach_on_startup=False)
+        with TestClient(create_app(settings), base_url="http://127.0.0.1") as c:
+            c.timeout = 300  # type: ignore[attr-defined]
+            return bench_memory("", os.getpid(), args.scenes, args.mixed, args.mark_every,
+                                client=_Unclosed(c), trace=True)
+
+
+class _Unclosed:
+    """A client used as a context manager without closing it (the TestClient's owner does)."""
+
+    def __init__(self, client: Any) -> None:
+        self.client = client
+
+    def __enter__(self) -> Any:
+        return self.client
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--requests", type=int, default=48, help="requests per kind and level")
@@ -551,7 +635,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--executions", type=int, default=3, help="--jobs: executions per level")
     ap.add_argument("--video-pairs", type=int, default=2, help="--jobs: runs with/without video")
     ap.add_argument("--redis-url", default="redis://127.0.0.1:6379/1", help="--jobs: the broker")
-    args = ap.parse_args(argv)
+    args, _ = ap.parse_known_args(argv)  # the other sections' options come below
     if args.jobs:
         res = bench_jobs(args)
         _print_jobs(res)
@@ -570,8 +654,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=int, default=8, help="memory: live scenes to add")
     ap.add_argument("--mixed", type=int, default=1000, help="memory: mixed requests")
     ap.add_argument("--idle", type=int, default=500, help="idle: connections held open")
+    ap.add_argument("--mark-every", type=int, default=200,
+                    help="memory: RSS every N mixed requests (the first N are the warm-up)")
+    ap.add_argument("--tracemalloc", action="store_true",
+                    help="memory: run the app in this process and diff tracemalloc snapshots")
     args = ap.parse_args(argv)
     extra: dict[str, Any] = {}
+    if args.tracemalloc:
+        extra["memory"] = _memory_in_process(args)
+        print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        if args.json:
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.write_text(json.dumps(extra, indent=2))
+        return 1 if extra["memory"]["errors"] else 0
 
     with tempfile.TemporaryDirectory(prefix="vsl-sp-bench-") as d:
         proc, url = start_server(Path(d), args.workers)
