@@ -8,8 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import select
 
-from services.db.models import DemonstrationRow
-
+from services.db.models import DOMAIN_ROW_ID, DemonstrationRow, DomainRow
 from tests.services.helpers import demonstrate, new_scene, new_task
 
 pytestmark = pytest.mark.sim
@@ -65,6 +64,12 @@ def test_served_pddl_carries_the_stored_provenance(client: TestClient) -> None:
     assert again.status_code == 201, again.text
     assert client.get(f"/plans/{again.json()['id']}/problem.pddl").text == problem
     assert client.get(f"/plans/{again.json()['id']}/domain.pddl").text == plan_domain
+
+    # A domain stored before revision 0007 has no counts: its actions say only what they do.
+    with client.app.state.session_factory() as db:  # type: ignore[attr-defined]
+        db.get(DomainRow, DOMAIN_ROW_ID).operations = None
+        db.commit()
+    assert _comment_above(client.get("/domain.pddl").text, "(:action pull") == ";; far -> near"
 
     # A further demonstration: the counts and the time follow what is stored.
     demonstrate(client, pulls, FAR2, [("green", "pull"), ("orange", "pull")], seed=4)
