@@ -17,13 +17,13 @@ from .scene import (
     STRADDLE_MARGIN_M,
     TABLE_Z,
     ZONE_MARGIN_M,
-    Borderline,
     ObjectSpec,
     PlacedCube,
     Region,
     SceneSpec,
     cube_name,
     footprint_gap,
+    nominal_borderline,
     place_objects,
 )
 from .simulator import ARM_JOINTS, CAMERAS, ROBOT_JOINTS, TORSO_JOINTS, CubePose, Simulator
@@ -41,7 +41,6 @@ __all__ = [
     "TABLE_Z",
     "TORSO_JOINTS",
     "ZONE_MARGIN_M",
-    "Borderline",
     "CubePose",
     "ObjectSpec",
     "PlacedCube",
@@ -55,6 +54,7 @@ __all__ = [
     "demonstrate",
     "footprint_gap",
     "hue_deg",
+    "nominal_borderline",
     "place_objects",
     "rgb",
 ]

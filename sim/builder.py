@@ -16,7 +16,15 @@ import mujoco
 
 from .appearance import EDGE_TRIMS, SHADOW_LIGHT, Appearance
 from .palette import rgb
-from .scene import CUBE_FRICTION, CUBE_HALF_M, CUBE_MASS_KG, TABLE_Z, PlacedCube, SceneSpec
+from .scene import (
+    BORDERLINE_WIDTH_M,
+    CUBE_FRICTION,
+    CUBE_HALF_M,
+    CUBE_MASS_KG,
+    TABLE_Z,
+    PlacedCube,
+    SceneSpec,
+)
 
 __all__ = ["SCENE_XML", "build_spec", "yaw_quat"]
 
@@ -94,7 +102,7 @@ def build_spec(scene: SceneSpec, cubes: tuple[PlacedCube, ...]) -> mujoco.MjSpec
     cx, cy = line.point[0] + t * line.direction[0], line.point[1] + t * line.direction[1]
     stripe.pos = [cx, cy, stripe.pos[2]]
     stripe.quat = yaw_quat(line.yaw)
-    width = line.width if look is None or look.line_width_m is None else look.line_width_m
+    width = BORDERLINE_WIDTH_M if look is None or look.line_width_m is None else look.line_width_m
     stripe.size = [width / 2.0, stripe.size[1], stripe.size[2]]
 
     cube_qpos: list[float] = []

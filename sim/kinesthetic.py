@@ -41,7 +41,6 @@ from scipy.interpolate import CubicSpline
 from sim.arm import (
     Action,
     ContactGeometry,
-    LineFrame,
     SimRobot,
     SubAction,
     min_jerk_profile,
@@ -66,6 +65,7 @@ from vsl_sp.execution.min_jerk import MIN_JERK_PEAK_RATIO
 from vsl_sp.execution.primitives import ACTION_SUB_ACTIONS
 from vsl_sp.execution.refine import motion_goals
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 __all__ = [
     "Recording",
@@ -264,7 +264,7 @@ def _tutor_points(
     sub: SubAction,
     start: NDArray[np.float64],
     cube_xy: NDArray[np.float64],
-    line: LineFrame,
+    line: TableLine,
     geo: ContactGeometry,
     style: TutorStyle,
     rng: np.random.Generator,
@@ -298,7 +298,7 @@ def _slide_goals(
 ) -> ActionGoals:
     """A random slide along the line of the cube at ``cube_xy``: 3-8 cm, toward the side with
     room (the cube stays in the reachable area)."""
-    line = LineFrame.of(sim.borderline)
+    line = sim.borderline
     along = np.array([-line.normal[1], line.normal[0]])
     room = REACHABLE_AREA.y_max - cube_xy[1], cube_xy[1] - REACHABLE_AREA.y_min
     way = 1.0 if room[0] > room[1] else -1.0
@@ -324,7 +324,7 @@ def _demonstrate(
     if not names:
         raise InvalidInputError(f"the demonstration scene has no cube in the {zone.value} zone")
     cube_xy = np.asarray(poses[names[0]].position[:2], dtype=np.float64)
-    line = LineFrame.of(sim.borderline)
+    line = sim.borderline
     spread = style.start_spread
     offset = rng.uniform(-spread, spread, 3) * np.array([1.0, 1.0, 0.5])
     robot.move_to(robot.palm_position() + offset)  # the tutor takes the hand (not recorded)

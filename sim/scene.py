@@ -41,10 +41,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from vsl_sp.errors import OverlapError, SceneError, UnreachablePositionError
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 from .appearance import Appearance
 from .footprint import CUBE_SIZE_M, footprint_gap, square_corners
@@ -64,13 +64,13 @@ __all__ = [
     "STRADDLE_MARGIN_M",
     "TABLE_Z",
     "ZONE_MARGIN_M",
-    "Borderline",
     "ObjectSpec",
     "PlacedCube",
     "Region",
     "SceneSpec",
     "cube_name",
     "footprint_gap",
+    "nominal_borderline",
     "place_objects",
     "sample_free_position",
     "square_corners",
@@ -133,63 +133,11 @@ REACHABLE_AREA = Region(x_min=-0.02, x_max=0.32, y_min=-0.36, y_max=0.0)
 """Where cube centres may be placed (world xy, metres); see the module docstring."""
 
 
-@dataclass(frozen=True)
-class Borderline:
-    """The borderline as a straight line in the table plane (world xy, metres).
-
-    Attributes
-    ----------
-    point
-        A point on the line's centre, shape (2,).
-    direction
-        Unit vector along the line, shape (2,) (robot's left for zero tilt).
-    normal
-        Unit normal pointing to the far side (away from the robot), shape (2,).
-    width
-        Stripe width, metres.
-    """
-
-    point: tuple[float, float]
-    direction: tuple[float, float]
-    normal: tuple[float, float]
-    width: float = BORDERLINE_WIDTH_M
-
-    @classmethod
-    def from_offset_tilt(cls, offset: float = 0.0, tilt_deg: float = 0.0) -> Borderline:
-        """The nominal line shifted by ``offset`` (m, along +x) and rotated by ``tilt_deg``."""
-        t = math.radians(tilt_deg)
-        return cls(
-            point=(BORDERLINE_POINT[0] + offset, BORDERLINE_POINT[1]),
-            direction=(-math.sin(t), math.cos(t)),
-            normal=(math.cos(t), math.sin(t)),
-        )
-
-    @property
-    def yaw(self) -> float:
-        """Rotation of the stripe about world z, radians (0 = along world y)."""
-        return math.atan2(self.normal[1], self.normal[0])
-
-    def signed_distance(self, xy: ArrayLike) -> NDArray[np.float64]:
-        """Signed distance of points to the line's centre, positive on the far side.
-
-        Parameters
-        ----------
-        xy
-            Points in world xy, shape (2,) or (N, 2), metres.
-
-        Returns
-        -------
-        Distances in metres, shape () or (N,).
-        """
-        p = np.asarray(xy, dtype=np.float64)
-        return np.asarray((p - np.asarray(self.point)) @ np.asarray(self.normal))
-
-    def zone_of(self, xy: ArrayLike, margin: float = STRADDLE_MARGIN_M) -> Zone | None:
-        """Zone of one point, or ``None`` when it is within ``margin`` of the line."""
-        d = float(self.signed_distance(np.asarray(xy, dtype=np.float64)[:2]))
-        if abs(d) < margin:
-            return None
-        return Zone.FAR if d > 0 else Zone.NEAR
+def nominal_borderline(offset: float = 0.0, tilt_deg: float = 0.0) -> TableLine:
+    """The nominal line (through ``BORDERLINE_POINT`` along world ``y``) shifted by
+    ``offset`` (m, along +x) and rotated by ``tilt_deg`` about ``z``; its stripe is
+    ``BORDERLINE_WIDTH_M`` wide."""
+    return TableLine.through((BORDERLINE_POINT[0] + offset, BORDERLINE_POINT[1]), tilt_deg)
 
 
 @dataclass(frozen=True)
@@ -249,9 +197,9 @@ class SceneSpec:
     appearance: Appearance | None = None
 
     @property
-    def borderline(self) -> Borderline:
+    def borderline(self) -> TableLine:
         """The line this spec asks for."""
-        return Borderline.from_offset_tilt(self.borderline_offset, self.borderline_tilt_deg)
+        return nominal_borderline(self.borderline_offset, self.borderline_tilt_deg)
 
 
 @dataclass(frozen=True)
@@ -316,7 +264,7 @@ def _validate_line(spec: SceneSpec) -> None:
         )
 
 
-def _zone_area_text(zone: Zone, line: Borderline) -> str:
+def _zone_area_text(zone: Zone, line: TableLine) -> str:
     side = "> " if zone is Zone.FAR else "< -"
     return (
         f"{REACHABLE_AREA.describe()} with signed distance to the line {side}"
@@ -345,7 +293,7 @@ def _is_free(
 def sample_free_position(
     rng: np.random.Generator,
     zone: Zone,
-    line: Borderline,
+    line: TableLine,
     occupied: Sequence[tuple[float, float, float]],
     *,
     yaw: float = 0.0,
@@ -510,7 +458,7 @@ def place_objects(spec: SceneSpec) -> tuple[PlacedCube, ...]:
 
 
 def zones_of(
-    poses: Mapping[str, tuple[float, float]], line: Borderline, margin: float = STRADDLE_MARGIN_M
+    poses: Mapping[str, tuple[float, float]], line: TableLine, margin: float = STRADDLE_MARGIN_M
 ) -> dict[str, Zone | None]:
     """Zone (or ``None`` when straddling) of each named xy position."""
     return {k: line.zone_of(v, margin) for k, v in poses.items()}

@@ -2,6 +2,7 @@
 
 >>> from sim import Simulator, SceneSpec, ObjectSpec
 >>> from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 >>> with Simulator(SceneSpec((ObjectSpec("red", Zone.NEAR), ObjectSpec("blue", Zone.FAR)))) as s:
 ...     img = s.observe("overhead")          # (480, 640, 3) uint8, arm at rest
 ...     poses = s.cube_poses()               # ground truth by body name
@@ -26,13 +27,13 @@ from numpy.typing import NDArray
 from vsl_sp.errors import NotFoundError, SceneError
 from vsl_sp.perception.camera import BUILTIN_CAMERAS, CameraModel
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 from . import render
 from .builder import SCENE_XML, build_spec, yaw_quat
 from .scene import (
     STRADDLE_MARGIN_M,
     TABLE_Z,
-    Borderline,
     SceneSpec,
     place_objects,
 )
@@ -167,7 +168,7 @@ class Simulator:
         self.spec = build_spec(scene, self.placed)
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
-        self.borderline: Borderline = scene.borderline
+        self.borderline: TableLine = scene.borderline
         self.cube_names: tuple[str, ...] = tuple(c.name for c in self.placed)
         self.colors: dict[str, str] = {c.name: c.color for c in self.placed}
         m = self.model

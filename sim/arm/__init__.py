@@ -24,7 +24,6 @@ from sim.arm._robot import SimRobot, kinematic_model, resample
 from sim.arm._scripted import (
     Action,
     ContactGeometry,
-    LineFrame,
     SubAction,
     move_backward_goal,
     move_forward_goal,
@@ -48,7 +47,6 @@ __all__ = [
     "ArmSettings",
     "ContactGeometry",
     "IKSettings",
-    "LineFrame",
     "PalmIK",
     "SimRobot",
     "SimulatorLike",

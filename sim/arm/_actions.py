@@ -21,15 +21,14 @@ from sim.arm._robot import SimRobot
 from sim.arm._scripted import (
     Action,
     ContactGeometry,
-    LineFrame,
     SubAction,
     retreat_vias,
     scripted_path,
 )
 from vsl_sp.errors import NotFoundError
-from vsl_sp.execution.geometry import LineLike
 from vsl_sp.execution.robot import TrackingReport
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 UPRIGHT_COS = 0.95
 """A cube counts as upright if its local z axis is within acos(0.95) = 18 deg of world z."""
@@ -50,7 +49,7 @@ class ScriptedScene(Protocol):
     """What :func:`run_scripted` needs from the simulator (``sim.simulator.Simulator``)."""
 
     @property
-    def borderline(self) -> LineLike:
+    def borderline(self) -> TableLine:
         """The line (``point``, ``normal``)."""
         ...
 
@@ -123,7 +122,7 @@ def run_sub_action(
     robot: SimRobot,
     sub: SubAction,
     cube_xy: NDArray[np.float64],
-    line: LineFrame,
+    line: TableLine,
     geometry: ContactGeometry,
 ) -> TrackingReport:
     """Follow the scripted path of one sub-action from the current palm position."""
@@ -170,7 +169,7 @@ def run_scripted(
     before = sim.cube_poses()
     if cube not in before:
         raise NotFoundError(f"no cube named {cube!r}; cubes: {', '.join(before)}")
-    line = LineFrame.of(sim.borderline)
+    line = sim.borderline
     if go_home and float(np.max(np.abs(robot.joint_positions() - robot.home_q))) > 0.02:
         robot.go_home()
     start = np.asarray(before[cube].position, dtype=np.float64)

@@ -36,18 +36,16 @@ from sim.arm._paths import via_point_path
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import (
     ActionGoals,
-    LineLike,
     MotionSpeeds,
     PrimitiveGeometry,
-    TableLine2D,
     cube_position,
     move_backward_goal,
     move_forward_goal,
     reach_after_goal,
     reach_before_goal,
-    signed_distance,
 )
 from vsl_sp.execution.primitives import ACTION_SUB_ACTIONS, SubAction
+from vsl_sp.table_line import TableLine
 
 
 class Action(StrEnum):
@@ -82,32 +80,6 @@ class ContactGeometry(PrimitiveGeometry):
     contact_speed: float = MotionSpeeds.contact_speed
 
 
-@dataclass(frozen=True)
-class LineFrame(TableLine2D):
-    """The borderline as a point and a unit normal toward the far side (world xy).
-
-    Attributes
-    ----------
-    point
-        A point on the line's centre, shape (2,), metres.
-    normal
-        Unit normal toward the far side, shape (2,).
-    """
-
-    @classmethod
-    def of(cls, line: LineLike) -> LineFrame:
-        """From anything with ``point`` and ``normal`` (e.g. ``sim.scene.Borderline``)."""
-        p = np.asarray(line.point, dtype=np.float64)
-        n = np.asarray(line.normal, dtype=np.float64)
-        n = n / np.linalg.norm(n)
-        return cls((float(p[0]), float(p[1])), (float(n[0]), float(n[1])))
-
-    def signed_distance(self, xy: ArrayLike) -> float:
-        """Signed distance of a point to the line's centre, positive on the far side, metres."""
-        p = np.asarray(xy, dtype=np.float64)[:2]
-        return signed_distance(p, self.point, np.asarray(self.normal))
-
-
 def _at(xy: NDArray[np.float64], z: float) -> NDArray[np.float64]:
     return np.array([xy[0], xy[1], z])
 
@@ -115,7 +87,7 @@ def _at(xy: NDArray[np.float64], z: float) -> NDArray[np.float64]:
 def sub_action_vias(
     sub: SubAction,
     cube_xy: ArrayLike,
-    line: LineFrame,
+    line: TableLine,
     g: ContactGeometry,
     slide: ActionGoals | None = None,
 ) -> tuple[list[NDArray[np.float64]], list[float]]:
@@ -150,7 +122,7 @@ def sub_action_vias(
 
 
 def retreat_vias(
-    action: Action, palm: ArrayLike, line: LineFrame, g: ContactGeometry
+    action: Action, palm: ArrayLike, line: TableLine, g: ContactGeometry
 ) -> tuple[list[NDArray[np.float64]], list[float]]:
     """Back off ``retreat`` from the cube, then lift to approach height."""
     u = np.asarray(line.normal)
@@ -165,7 +137,7 @@ def scripted_path(
     sub: SubAction,
     start: ArrayLike,
     cube_xy: ArrayLike,
-    line: LineFrame,
+    line: TableLine,
     dt: float,
     g: ContactGeometry | None = None,
 ) -> NDArray[np.float64]:

@@ -10,7 +10,6 @@ import pytest
 from sim import ObjectSpec, SceneSpec, Simulator
 from sim.arm import (
     ContactGeometry,
-    LineFrame,
     SimRobot,
     SubAction,
     scripted_path,
@@ -48,7 +47,7 @@ def test_sim_robot_satisfies_the_robot_protocol(empty_sim: Simulator) -> None:
 def test_ik_reaches_approach_points_across_the_reachable_area(empty_sim: Simulator) -> None:
     """From home, the scripted reaches end on their goal within 2 cm everywhere, ~mm typically."""
     robot = SimRobot(empty_sim)
-    line = LineFrame.of(empty_sim.borderline)
+    line = empty_sim.borderline
     geo = ContactGeometry()
     lim = robot.joint_limits()
     errors = []

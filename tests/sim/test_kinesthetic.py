@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sim import ObjectSpec, SceneSpec, Simulator
-from sim.arm import ContactGeometry, LineFrame, SubAction, reach_after_goal, reach_before_goal
+from sim.arm import ContactGeometry, SubAction, reach_after_goal, reach_before_goal
 from sim.kinesthetic import Recording, human_path, record_demonstrations, smooth_noise, teach
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.symbols import Zone
@@ -94,7 +94,7 @@ def test_the_demonstrated_moves_really_move_the_cube() -> None:
     recs = record_demonstrations(scene, SubAction.MOVE_BACKWARD, 2, np.random.default_rng(5))
     assert len(recs) == 2
     for sim, rec in zip(sims, recs, strict=True):
-        line = LineFrame.of(sim.borderline)
+        line = sim.borderline
         after = sim.cube_poses()["cube_red"]
         assert after.zone is Zone.NEAR
         assert line.signed_distance(rec.cube_xy) > 0  # it started far

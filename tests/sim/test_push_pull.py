@@ -9,7 +9,6 @@ from sim import ObjectSpec, SceneSpec, Simulator
 from sim.arm import (
     Action,
     ContactGeometry,
-    LineFrame,
     SimRobot,
     is_upright,
     move_backward_goal,
@@ -18,7 +17,7 @@ from sim.arm import (
     reach_before_goal,
     run_scripted,
 )
-from sim.scene import MAX_BORDERLINE_OFFSET_M, MAX_BORDERLINE_TILT_DEG, Borderline
+from sim.scene import MAX_BORDERLINE_OFFSET_M, MAX_BORDERLINE_TILT_DEG, nominal_borderline
 from vsl_sp.symbols import Zone
 
 
@@ -64,7 +63,7 @@ def test_push_carries_the_cube_clearly_into_the_far_zone() -> None:
 
 
 def test_goals_sit_on_the_right_sides_of_the_cube() -> None:
-    line = LineFrame.of(Borderline.from_offset_tilt(0.0, 8.0))
+    line = nominal_borderline(0.0, 8.0)
     g = ContactGeometry()
     cube = np.array([0.05, -0.2])
     d0 = line.signed_distance(cube)

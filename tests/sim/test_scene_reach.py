@@ -26,7 +26,7 @@ from sim.scene import (
     MAX_BORDERLINE_TILT_DEG,
     REACHABLE_AREA,
     ZONE_MARGIN_M,
-    Borderline,
+    nominal_borderline,
 )
 
 APPROACH_M = 0.045
@@ -35,7 +35,7 @@ APPROACH_M = 0.045
 def _cube_x_range(zone_far: bool) -> tuple[float, float]:
     """Extreme cube-centre x a zone can hold over all allowed line offsets and tilts."""
     lines = [
-        Borderline.from_offset_tilt(o, t)
+        nominal_borderline(o, t)
         for o in (-MAX_BORDERLINE_OFFSET_M, MAX_BORDERLINE_OFFSET_M)
         for t in (-MAX_BORDERLINE_TILT_DEG, MAX_BORDERLINE_TILT_DEG)
     ]

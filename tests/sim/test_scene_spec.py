@@ -13,10 +13,10 @@ from sim.scene import (
     MIN_CLEARANCE_M,
     REACHABLE_AREA,
     ZONE_MARGIN_M,
-    Borderline,
     ObjectSpec,
     SceneSpec,
     footprint_gap,
+    nominal_borderline,
     place_objects,
 )
 from vsl_sp.errors import OverlapError, SceneError, UnknownColorError, UnreachablePositionError
@@ -129,13 +129,13 @@ def test_unzoned_cubes_get_a_seeded_random_zone() -> None:
 
 
 def test_borderline_geometry() -> None:
-    line = Borderline.from_offset_tilt(0.02, 0.0)
+    line = nominal_borderline(0.02, 0.0)
     assert line.point[0] == pytest.approx(0.17)
     assert float(line.signed_distance((0.27, 0.0))) == pytest.approx(0.10)
     assert line.zone_of((0.27, 0.0)) is Zone.FAR
     assert line.zone_of((0.07, 0.0)) is Zone.NEAR
     assert line.zone_of((0.18, 0.0), margin=0.02) is None
-    tilted = Borderline.from_offset_tilt(0.0, 10.0)
+    tilted = nominal_borderline(0.0, 10.0)
     n = np.array(tilted.normal)
     assert np.dot(n, tilted.direction) == pytest.approx(0.0)
     assert n[0] > 0.98  # far side stays away from the robot

@@ -33,7 +33,6 @@ from vsl_sp.execution.primitives import (
     PrimitiveLibrary,
     Recording,
     SubAction,
-    TableLine2D,
     action_goals,
 )
 from vsl_sp.execution.robot import Robot, TrackingReport
@@ -58,7 +57,6 @@ __all__ = [
     "StepOutcome",
     "StepReport",
     "SubAction",
-    "TableLine2D",
     "TrackingReport",
     "WorldView",
     "action_goals",

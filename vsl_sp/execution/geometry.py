@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vsl_sp.errors import InvalidInputError, NotFoundError
+from vsl_sp.table_line import signed_distance as _line_distance
 
 FloatArray = NDArray[np.float64]
 
@@ -46,7 +47,7 @@ _SIGN = {"push": 1.0, "pull": -1.0}
 
 @runtime_checkable
 class LineLike(Protocol):
-    """The borderline in the table plane (e.g. ``vsl_sp.perception.rectify.TableLine``)."""
+    """What execution reads of the borderline: the shape of :class:`vsl_sp.table_line.TableLine`."""
 
     @property
     def point(self) -> tuple[float, float]:
@@ -57,14 +58,6 @@ class LineLike(Protocol):
     def normal(self) -> tuple[float, float]:
         """Unit normal pointing to the far side, world ``(x, y)``."""
         ...
-
-
-@dataclass(frozen=True)
-class TableLine2D:
-    """A plain :class:`LineLike`: point and far-pointing unit normal, world xy metres."""
-
-    point: tuple[float, float]
-    normal: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -223,7 +216,7 @@ def cube_position(cube_xy: ArrayLike) -> FloatArray:
 def signed_distance(xy: FloatArray, point: ArrayLike, normal: FloatArray) -> float:
     """Signed distance of ``xy`` (shape (2,)) to the line through ``point`` with unit
     ``normal`` (shape (2,)), positive on the far side, metres."""
-    return float((xy - np.asarray(point, dtype=np.float64)) @ normal)
+    return float(_line_distance(xy, point, normal))
 
 
 def reach_goal(
@@ -268,7 +261,7 @@ def reach_before_goal(
 ) -> FloatArray:
     """Palm point behind the cube's near face at contact height, shape (3,).
 
-    ``line.normal`` must already be a unit vector (e.g. ``sim.arm.LineFrame``).
+    ``line.normal`` must already be a unit vector (as a :class:`~vsl_sp.table_line.TableLine`'s is).
     """
     n = np.asarray(line.normal)
     return reach_goal(cube_position(cube_xy), n, geometry.push_face_offset, geometry)
@@ -397,7 +390,6 @@ __all__ = [
     "LineLike",
     "MotionSpeeds",
     "PrimitiveGeometry",
-    "TableLine2D",
     "action_goals",
     "clearance_violation",
     "cube_position",

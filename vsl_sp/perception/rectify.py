@@ -14,7 +14,6 @@ the table (robot at the bottom) for display, like the paper's Figure 21.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import cv2
@@ -25,6 +24,7 @@ from vsl_sp.errors import InvalidInputError
 from vsl_sp.perception.camera import CameraModel
 from vsl_sp.perception.image import Image, validate_image
 from vsl_sp.perception.types import Borderline
+from vsl_sp.table_line import TableLine
 
 
 def apply_homography(H: NDArray[np.float64], points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -104,29 +104,6 @@ def table_to_pixel(
     """Pixel-centre index coordinates of world ``(x, y)`` on the plane ``height`` above
     the table, shape (N, 2) (half a pixel less than :meth:`CameraModel.project`)."""
     return apply_homography(image_homography(camera, height), xy)
-
-
-@dataclass(frozen=True)
-class TableLine:
-    """The borderline on the table plane.
-
-    Attributes
-    ----------
-    point
-        A point of the centre line, world ``(x, y)`` metres.
-    normal
-        Unit normal pointing to the far side, world ``(x, y)``.
-    """
-
-    point: tuple[float, float]
-    normal: tuple[float, float]
-
-    def signed_distance(self, xy: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Signed distance of table points to the line, metres (positive far), (N,)."""
-        p = np.asarray(xy, dtype=np.float64)
-        return (p[..., 0] - self.point[0]) * self.normal[0] + (
-            p[..., 1] - self.point[1]
-        ) * self.normal[1]
 
 
 def borderline_on_table(borderline: Borderline, camera: CameraModel) -> TableLine:
@@ -279,7 +256,6 @@ def rectify_image(
 
 
 __all__ = [
-    "TableLine",
     "apply_homography",
     "borderline_on_table",
     "check_camera_matches",

@@ -24,7 +24,14 @@ from vsl_sp.symbols import Zone
 
 @dataclass(frozen=True)
 class Borderline:
-    """The dark straight borderline found in one image.
+    """The dark straight borderline found in one image (pixels).
+
+    Not the world line: this is the detection result, in the image's pixel frame, with
+    what only an image has (stripe thickness in pixels, confidence, where the line
+    enters and leaves the picture, the image size). The line on the table plane, in
+    metres, is :class:`vsl_sp.table_line.TableLine`, which
+    :func:`vsl_sp.perception.rectify.borderline_on_table` makes from this one with a
+    camera model.
 
     Attributes
     ----------

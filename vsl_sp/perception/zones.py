@@ -15,13 +15,13 @@ import numpy as np
 
 from vsl_sp.perception.camera import CameraModel
 from vsl_sp.perception.rectify import (
-    TableLine,
     apply_homography,
     borderline_on_table,
     image_homography,
 )
 from vsl_sp.perception.types import Blob, Borderline, ObjectView
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 MARGIN_PX = 6.0
 """Default straddling margin in pixels (used without a camera model)."""

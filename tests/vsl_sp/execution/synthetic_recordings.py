@@ -12,9 +12,9 @@ from vsl_sp.execution.primitives import (
     PrimitiveGeometry,
     Recording,
     SubAction,
-    TableLine2D,
     action_goals,
 )
+from vsl_sp.table_line import TableLine
 
 
 def _mj(n: int) -> NDArray[np.float64]:
@@ -54,7 +54,7 @@ def recordings(
     """Recordings of all four sub-actions toward cubes at varied positions."""
     rng = np.random.default_rng(seed)
     geo = PrimitiveGeometry()
-    line = TableLine2D((0.15, -0.14), (1.0, 0.0))
+    line = TableLine((0.15, -0.14), (1.0, 0.0))
     push_pull = {s for a in ("push", "pull") for s in ACTION_SUB_ACTIONS[a]}
     out: dict[SubAction, list[Recording]] = {s: [] for s in SubAction if s in push_pull}
     for _ in range(n_demos):

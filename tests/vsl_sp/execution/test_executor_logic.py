@@ -11,10 +11,10 @@ from vsl_sp.execution.executor import (
     match_view,
     remaining_plan_ok,
 )
-from vsl_sp.execution.primitives import TableLine2D
 from vsl_sp.symbols import FAR, VARIABLE, ActionModel, Atom, PlanStep, TaskGoal, Zone
+from vsl_sp.table_line import TableLine
 
-LINE = TableLine2D((0.15, -0.14), (1.0, 0.0))
+LINE = TableLine((0.15, -0.14), (1.0, 0.0))
 FAR_B = Atom(FAR, (VARIABLE,))
 PUSH = ActionModel(
     "push", (VARIABLE,), frozenset(), frozenset({FAR_B}), frozenset({FAR_B}), frozenset()

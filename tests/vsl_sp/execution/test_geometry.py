@@ -8,7 +8,6 @@ import pytest
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import (
     PrimitiveGeometry,
-    TableLine2D,
     action_goals,
     cube_position,
     move_backward_goal,
@@ -17,12 +16,13 @@ from vsl_sp.execution.geometry import (
     reach_before_goal,
     signed_distance,
 )
+from vsl_sp.table_line import TableLine
 
 G = PrimitiveGeometry()
 
 
-def _line(tilt: float) -> TableLine2D:
-    return TableLine2D((0.15, -0.14), (float(np.cos(tilt)), float(np.sin(tilt))))
+def _line(tilt: float) -> TableLine:
+    return TableLine((0.15, -0.14), (float(np.cos(tilt)), float(np.sin(tilt))))
 
 
 @pytest.mark.parametrize("tilt", [0.0, 0.3])

@@ -9,13 +9,14 @@ import pytest
 
 from sim.arm import (
     ContactGeometry,
-    LineFrame,
     move_backward_goal,
     move_forward_goal,
     reach_after_goal,
     reach_before_goal,
 )
-from vsl_sp.execution.primitives import MotionSpeeds, PrimitiveGeometry, TableLine2D, action_goals
+from sim.scene import nominal_borderline
+from vsl_sp.execution.primitives import MotionSpeeds, PrimitiveGeometry, action_goals
+from vsl_sp.table_line import TableLine
 
 SHARED = (
     "cube_half",
@@ -44,8 +45,8 @@ def test_defaults_match_the_simulated_hand() -> None:
 
 @pytest.mark.parametrize("tilt", [0.0, 0.17])
 def test_goals_match_the_scripted_reference_motions(tilt: float) -> None:
-    line = TableLine2D((0.15, -0.14), (float(np.cos(tilt)), float(np.sin(tilt))))
-    frame = LineFrame.of(line)
+    line = TableLine((0.15, -0.14), (float(np.cos(tilt)), float(np.sin(tilt))))
+    frame = line
     g = ContactGeometry()
     near, far = (0.06, -0.1), (0.26, -0.2)
     push = action_goals("push", near, line, PrimitiveGeometry())
@@ -71,4 +72,5 @@ def test_the_simulated_hand_uses_the_library_geometry() -> None:
     assert reach_after_goal is geometry.reach_after_goal
     assert move_forward_goal is geometry.move_forward_goal
     assert move_backward_goal is geometry.move_backward_goal
-    assert isinstance(LineFrame.of(TableLine2D((0.0, 0.0), (2.0, 0.0))), TableLine2D)
+    assert isinstance(nominal_borderline(0.0, 8.0), TableLine)  # the simulator's line
+    assert TableLine((0.0, 0.0), (2.0, 0.0)).normal == (1.0, 0.0)

@@ -15,14 +15,14 @@ from vsl_sp.execution.primitives import (
     PrimitiveLibrary,
     RecordingInput,
     SubAction,
-    TableLine2D,
     action_goals,
     clearance_violation,
     task_frame,
 )
+from vsl_sp.table_line import TableLine
 
-LINE = TableLine2D((0.15, -0.14), (1.0, 0.0))
-TILTED = TableLine2D((0.15, -0.14), (float(np.cos(0.15)), float(np.sin(0.15))))
+LINE = TableLine((0.15, -0.14), (1.0, 0.0))
+TILTED = TableLine((0.15, -0.14), (float(np.cos(0.15)), float(np.sin(0.15))))
 START = np.array([-0.05, -0.15, 0.18])
 DT = 0.01
 
@@ -38,7 +38,7 @@ def test_push_and_pull_are_made_of_the_papers_sub_actions() -> None:
 
 
 @pytest.mark.parametrize("line", [LINE, TILTED])
-def test_goals_put_the_cube_clearly_inside_the_target_zone(line: TableLine2D) -> None:
+def test_goals_put_the_cube_clearly_inside_the_target_zone(line: TableLine) -> None:
     g = PrimitiveGeometry()
     n = np.asarray(line.normal)
     for action, cube, sign in (("push", (0.06, -0.1), 1.0), ("pull", (0.26, -0.2), -1.0)):
@@ -63,7 +63,7 @@ def test_goals_reject_bad_input() -> None:
     with pytest.raises(InvalidInputError):
         action_goals("push", (np.nan, 0.0), LINE, g)
     with pytest.raises(InvalidInputError):
-        action_goals("push", (0.1, 0.0), TableLine2D((0.0, 0.0), (0.0, 0.0)), g)
+        action_goals("push", (0.1, 0.0), TableLine((0.0, 0.0), (0.0, 0.0)), g)
 
 
 def test_task_frame_is_a_rotation_about_z() -> None:
@@ -86,7 +86,7 @@ def test_task_frame_is_a_rotation_about_z() -> None:
     ],
 )
 def test_trajectories_reach_their_goals_and_clear_the_cube(
-    library: PrimitiveLibrary, line: TableLine2D, action: str, cube: tuple[float, float]
+    library: PrimitiveLibrary, line: TableLine, action: str, cube: tuple[float, float]
 ) -> None:
     motion = library.motion(action, cube, line, START, DT)
     g = library.geometry

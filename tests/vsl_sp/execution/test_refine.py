@@ -11,7 +11,7 @@ import vsl_sp.execution.refine._geometry as geometry_module
 import vsl_sp.execution.refine._refiner as refiner_module
 import vsl_sp.execution.refine._types as types_module
 from vsl_sp.errors import InvalidInputError
-from vsl_sp.execution.geometry import PrimitiveGeometry, TableLine2D
+from vsl_sp.execution.geometry import PrimitiveGeometry
 from vsl_sp.execution.refine import (
     CorridorGeometry,
     Refiner,
@@ -20,6 +20,7 @@ from vsl_sp.execution.refine import (
     eligible,
     motion_goals,
 )
+from vsl_sp.table_line import TableLine
 
 # the simulated hand's footprint as sim.arm.corridor_geometry reads it from the MJCF
 # (tests/sim/test_corridor_geometry.py checks these against the model)
@@ -33,7 +34,7 @@ HAND = CorridorGeometry(
     margin=0.0035,
 )
 SPACE = Workspace((-0.02, -0.36), (0.32, 0.0), (-0.115, -0.425), (0.365, 0.065))
-LINE = TableLine2D((0.15, -0.18), (1.0, 0.0))
+LINE = TableLine((0.15, -0.18), (1.0, 0.0))
 REF = Refiner(PrimitiveGeometry(), HAND, SPACE)
 
 

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from vsl_sp.execution.geometry import TableLine2D
 from vsl_sp.perception.camera import CameraModel
 from vsl_sp.symbols import Zone
+from vsl_sp.table_line import TableLine
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class PerceivedScene:
     """One perceived image: the objects and the borderline on the table plane."""
 
     objects: tuple[PerceivedObject, ...]
-    line: TableLine2D
+    line: TableLine
 
 
 PerceiveFn = Callable[[NDArray[np.uint8], CameraModel], PerceivedScene]
@@ -68,4 +68,4 @@ def perceive_with_vsl(image: NDArray[np.uint8], camera: CameraModel) -> Perceive
         for o in obs.objects
         if o.table is not None
     )
-    return PerceivedScene(objects, TableLine2D(line.point, line.normal))
+    return PerceivedScene(objects, line)

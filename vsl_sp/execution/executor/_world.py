@@ -9,8 +9,9 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from vsl_sp.execution.executor._perceive import PerceivedScene
-from vsl_sp.execution.geometry import TableLine2D, signed_distance
+from vsl_sp.execution.geometry import signed_distance
 from vsl_sp.symbols import SymbolicState, TaskGoal, Zone, assign_symbols
+from vsl_sp.table_line import TableLine
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class WorldView:
     """The executor's perceived world: tracked objects and the borderline."""
 
     objects: tuple[TrackedObject, ...]
-    line: TableLine2D
+    line: TableLine
 
     def get(self, symbol: str) -> TrackedObject | None:
         """The tracked object called ``symbol``."""
