@@ -30,7 +30,6 @@ from services.schemas.skills import MAX_COORD_M
 from vsl_sp.dmp import DmpModel, dmp_imitate, dmp_rollout
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution import PrimitiveLibrary, SubAction
-from vsl_sp.execution.geometry import task_frame
 from vsl_sp.execution.primitives import to_task_frame
 
 log = logging.getLogger("services")
@@ -265,7 +264,8 @@ def rollout(
         traj = dmp_rollout(model, start=start, goal=goal, duration=tau, dt=step)
         _check_rollout(traj.positions, step)
         return step, traj.positions
-    # task-frame skill: the demonstrated start/goal are the frame's origin and axis
+    # task-frame skill, rolled out as the executor does: the demonstrated start/goal are
+    # the frame's origin and first axis
     y0 = np.zeros(3) if start is None else np.asarray(start, dtype=np.float64)
     if goal is None:
         g = y0 + np.array([float(np.linalg.norm(model.goal - model.start)), 0.0, 0.0])
@@ -273,9 +273,9 @@ def rollout(
         g = np.asarray(goal, dtype=np.float64)
     if not (np.all(np.isfinite(y0)) and np.all(np.isfinite(g))):
         raise InvalidInputError("start and goal must be finite")
-    R = task_frame(y0, g, (1.0, 0.0))
-    local = dmp_rollout(model, np.zeros(3), (g - y0) @ R, duration=tau, dt=step).positions
-    out: NDArray[np.float64] = y0 + local @ R.T
+    sub = SubAction(name)
+    library = PrimitiveLibrary(skills={sub: model})
+    out = library.sub_action_trajectory(sub, y0, g, step, duration=tau)
     _check_rollout(out, step)
     return step, out
 

@@ -10,6 +10,8 @@ from fastapi.testclient import TestClient
 
 from services.app import create_app
 from services.settings import Settings
+from vsl_sp.dmp import DmpModel
+from vsl_sp.execution import PrimitiveLibrary, SubAction
 
 
 def _demo(offset: float = 0.0, n: int = 200) -> list[list[float]]:
@@ -109,6 +111,25 @@ def test_sub_action_skill_is_learned_in_its_task_frame(client: TestClient) -> No
     assert np.allclose(pos[0], start, atol=1e-6)
     assert np.linalg.norm(pos[-1] - goal) < 0.01
 
+
+
+def test_sub_action_rollout_is_the_executors_trajectory(client: TestClient) -> None:
+    """The API's rollout of a sub-action is the primitive library's, not a copy of it."""
+    r = client.post(
+        "/skills/move_forward/demonstrations",
+        json={"dt": 0.005, "trajectories": [_demo(), _demo(0.01)]},
+    )
+    assert r.status_code == 201, r.text
+    model = DmpModel.from_dict(client.get("/skills/move_forward").json()["dmp"])
+    library = PrimitiveLibrary(skills={SubAction.MOVE_FORWARD: model})
+    start, goal = [0.1, -0.05, 0.04], [0.05, -0.25, 0.04]
+    body = {"start": start, "goal": goal, "dt": 0.01, "duration_s": 0.8}
+    r = client.post("/skills/move_forward/rollout", json=body)
+    assert r.status_code == 200, r.text
+    expected = library.sub_action_trajectory(
+        SubAction.MOVE_FORWARD, start, goal, 0.01, duration=0.8
+    )
+    np.testing.assert_allclose(np.asarray(r.json()["positions"]), expected, atol=1e-12)
 
 SIX = [
     "move_backward",

@@ -149,6 +149,8 @@ class PrimitiveLibrary:
         goal: ArrayLike,
         dt: float,
         fallback_direction: ArrayLike = (1.0, 0.0),
+        *,
+        duration: float | None = None,
     ) -> FloatArray:
         """Roll out one sub-action from ``start`` to ``goal`` at its speed.
 
@@ -162,6 +164,9 @@ class PrimitiveLibrary:
             Sampling period, seconds (the robot's control period).
         fallback_direction
             Task-frame axis when start and goal are vertically aligned (world xy).
+        duration
+            Seconds the motion lasts; by default what its peak speed allows
+            (``speeds``), at least ``speeds.min_duration``.
 
         Returns
         -------
@@ -174,10 +179,13 @@ class PrimitiveLibrary:
         R = task_frame(y0, g, fallback_direction)
         g_local = (g - y0) @ R
         zero = np.zeros(3)
-        probe = dmp_rollout(model, zero, g_local)  # path shape does not depend on tau
-        peak = float(np.linalg.norm(probe.velocities, axis=1).max())
-        speed = self.speeds.contact_speed if sub.in_contact else self.speeds.free_speed
-        tau = max(self.speeds.min_duration, model.tau * peak / speed) if peak > 0 else model.tau
+        if duration is None:
+            probe = dmp_rollout(model, zero, g_local)  # path shape does not depend on tau
+            peak = float(np.linalg.norm(probe.velocities, axis=1).max())
+            speed = self.speeds.contact_speed if sub.in_contact else self.speeds.free_speed
+            tau = max(self.speeds.min_duration, model.tau * peak / speed) if peak > 0 else model.tau
+        else:
+            tau = float(duration)
         local = dmp_rollout(model, zero, g_local, duration=tau, dt=dt).positions
         out: FloatArray = y0 + local @ R.T
         return out
