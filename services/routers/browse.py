@@ -18,7 +18,7 @@ from services.deps import DbSession, ScenesDep, SettingsDep
 from services.errors import ConflictError
 from services.explain import DemonstrationRef, explain_task
 from services.gallery import operation_image
-from services.scenes import check_camera, live_scene
+from services.scenes import CAMERAS, live_scene
 from services.schemas.browse import (
     CubePixel,
     ExecutionSummary,
@@ -31,6 +31,7 @@ from services.schemas.browse import (
 )
 from services.schemas.common import error_responses
 from vsl_sp.errors import NotFoundError
+from vsl_sp.perception.camera import CameraName
 
 router = APIRouter()
 
@@ -125,10 +126,9 @@ def scene_pixels(
     scene_id: str,
     db: DbSession,
     scenes: ScenesDep,
-    camera: Annotated[str, Query(max_length=32, description="'overhead' or 'eye'")] = "overhead",
+    camera: Annotated[CameraName, Query(description="The camera.")] = "overhead",
 ) -> SceneView:
     """Each cube's centre projected with the camera's model (the cubes as they rest now)."""
-    check_camera(camera)
     live = live_scene(db, scenes, scene_id)
 
     cubes = live.run(lambda sim: views.cube_pixels(sim, camera))
@@ -143,7 +143,6 @@ def scene_pixels(
 )
 def palette() -> PaletteOut:
     """The simulator's palette and cameras."""
-    from services.scenes import CAMERAS
     from sim import color_names, rgb
 
     names = list(color_names())

@@ -12,7 +12,6 @@ from services.db.models import SceneRow, new_id
 from services.deps import DbSession, ScenesDep, WriteAccess
 from services.images import b64_png, encode_png
 from services.scenes import (
-    check_camera,
     ground_truth,
     live_scene,
     sim_state,
@@ -21,7 +20,7 @@ from services.scenes import (
 )
 from services.schemas.common import error_responses
 from services.schemas.scenes import ObjectOut, SceneCreate, SceneOut, TutorIn, TutorOut
-from services.schemas.tasks import CameraName
+from vsl_sp.perception.camera import CameraName
 
 router = APIRouter(tags=["scenes"])
 
@@ -97,7 +96,6 @@ def observe_scene(
     ] = False,
 ) -> Response:
     """Rest the arm, let the cubes settle, render the camera (640x480 RGB PNG)."""
-    check_camera(camera)
     live = live_scene(db, scenes, scene_id)
     image, cam = live.run(lambda sim: (sim.observe(camera), sim.camera_model(camera)))
     if annotated:

@@ -6,7 +6,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from services.schemas.tasks import CameraName
+from vsl_sp.perception.camera import CameraName
 
 
 class ExecutionCreate(BaseModel):

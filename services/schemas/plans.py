@@ -6,7 +6,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from services.schemas.tasks import CameraName
+from vsl_sp.perception.camera import CameraName
 
 _PLAN_EXAMPLE: dict[str, Any] = {
     "id": "7b6c5d4e3f2a1b3f2a9c0e4b1d4e6f8a",

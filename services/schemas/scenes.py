@@ -6,8 +6,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from services.schemas.tasks import ActionName, CameraName
+from services.schemas.tasks import ActionName
 from sim.palette import color_names
+from vsl_sp.perception.camera import CameraName
 
 
 class ObjectIn(BaseModel):

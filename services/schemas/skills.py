@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from services.schemas.tasks import DomainOut
+from vsl_sp.perception.camera import CameraName
 
 #: Largest coordinate magnitude accepted, metres (the arm reaches about one metre).
 MAX_COORD_M = 10.0
@@ -166,7 +167,7 @@ class ExploreIn(BaseModel):
     scene_id: str = Field(max_length=64, description="The scene the robot explores.")
     trials: int = Field(default=4, ge=1, le=20, description="Trials (pull a far cube, push a "
                         "near one, alternating).")
-    camera: Literal["overhead", "eye"] = Field(default="overhead",
+    camera: CameraName = Field(default="overhead",
                                                description="The camera the robot perceives with.")
     seed: int = Field(default=0, ge=0, le=2**31 - 1, description="Which cube is tried.")
 

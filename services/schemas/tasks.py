@@ -11,9 +11,9 @@ from services.db.models import DemonstrationRow, TaskRow
 from services.store import StoredDomain, demonstration_of, task_model
 from services.vsl import Submitted, SubmittedOperation
 from vsl_sp.perception import ObjectView
+from vsl_sp.perception.camera import CameraName
 from vsl_sp.symbols import ActionModel, Demonstration, OrderStep, Rule, TaskGoal, TaskModel
 
-CameraName = Literal["overhead", "eye"]
 ActionName = Literal["pull", "push"]
 GoalLearningName = Literal["rules", "final_state"]
 SourceName = Literal["tutor", "robot"]

@@ -32,7 +32,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
-from typing import Any
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -185,7 +185,10 @@ class CameraModel:
         return model
 
 
-BUILTIN_CAMERAS: tuple[str, ...] = ("overhead", "eye")
+CameraName = Literal["overhead", "eye"]
+"""The name of a built-in camera, as a type (the service's schemas use it)."""
+
+BUILTIN_CAMERAS: tuple[str, ...] = get_args(CameraName)
 """Names of the simulated world's cameras whose models ship with the package."""
 
 
@@ -222,4 +225,4 @@ def _read_builtin(name: str) -> CameraModel:
     return CameraModel.from_dict(json.loads(text))
 
 
-__all__ = ["BUILTIN_CAMERAS", "CameraModel", "builtin_camera"]
+__all__ = ["BUILTIN_CAMERAS", "CameraModel", "CameraName", "builtin_camera"]
