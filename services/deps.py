@@ -11,7 +11,7 @@ import hmac
 from collections.abc import Iterator
 from typing import Annotated, Any
 
-from fastapi import Depends, Request
+from fastapi import Depends, Path, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -20,6 +20,7 @@ from services.jobs.queue import JobQueue
 from services.planners import PlannerRegistry
 from services.scenes import SceneRegistry
 from services.settings import Settings
+from services.skills import SKILL_NAME_RE, SUB_ACTIONS
 
 
 def _state(request: Request, name: str) -> Any:
@@ -94,3 +95,30 @@ ScenesDep = Annotated[SceneRegistry, Depends(get_scenes)]
 JobsDep = Annotated[JobQueue, Depends(get_jobs)]
 SessionsDep = Annotated[sessionmaker[Session], Depends(get_session_factory)]
 WriteAccess = Depends(require_write_access)
+
+# -- path parameters shared by routers ---------------------------------------------
+
+#: The sub-actions the executor chains (the live registry); any other name is a world-frame DMP.
+_SKILL_EXAMPLES = sorted(SUB_ACTIONS)
+
+SkillName = Annotated[
+    str,
+    Path(
+        max_length=64,
+        description="Skill name: a sub-action the executor uses (the enum, from the primitive"
+        " library's registry; stored at startup unless teaching is disabled). A skill fitted"
+        " under another name (a world-frame DMP) is served too.",
+        examples=_SKILL_EXAMPLES,
+        json_schema_extra={"enum": _SKILL_EXAMPLES},
+    ),
+]
+NewSkillName = Annotated[
+    str,
+    Path(
+        max_length=64,
+        pattern=SKILL_NAME_RE.pattern,
+        description="Skill name: a sub-action (learned in its task frame) or any lower-case"
+        " identifier (a world-frame DMP).",
+        examples=_SKILL_EXAMPLES,
+    ),
+]

@@ -14,7 +14,7 @@ from pydantic import BaseModel
 
 from services import store, views
 from services.codec import iso_utc, task_model_from_json
-from services.deps import DbSession, ScenesDep, SettingsDep
+from services.deps import DbSession, ScenesDep, SettingsDep, SkillName
 from services.errors import ConflictError
 from services.explain import DemonstrationRef, explain_task
 from services.gallery import operation_image
@@ -205,7 +205,7 @@ def operation_png(
     summary="Data of a Fig. 19-like plot: recordings and the stored DMP's reproductions",
 )
 def get_skill_figure(
-    name: Annotated[str, Path(max_length=64)], db: DbSession, settings: SettingsDep
+    name: SkillName, db: DbSession, settings: SettingsDep
 ) -> SkillFigure:
     """Each kept recording, and the stored DMP rolled out from a shifted start to its goal."""
     row = store.get_skill(db, name)

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Annotated
-
-from fastapi import APIRouter, Path
+from fastapi import APIRouter
 
 from services import store
 from services.codec import iso_utc
 from services.db.models import SkillRow
-from services.deps import DbSession, ScenesDep, SettingsDep, WriteAccess
+from services.deps import (
+    DbSession,
+    NewSkillName,
+    ScenesDep,
+    SettingsDep,
+    SkillName,
+    WriteAccess,
+)
 from services.exploration import explore_and_learn
 from services.gallery import save_skill_recordings
 from services.schemas.common import error_responses
@@ -26,40 +31,10 @@ from services.schemas.skills import (
     TrialOut,
 )
 from services.schemas.tasks import DomainOut
-from services.skills import (
-    SKILL_NAME_RE,
-    SUB_ACTIONS,
-    check_skill_name,
-    fit_skill,
-    rollout,
-    teach_skills,
-)
+from services.skills import check_skill_name, fit_skill, rollout, teach_skills
 from vsl_sp.dmp import DmpModel
 
 router = APIRouter(tags=["skills"])
-
-#: The sub-actions the executor chains (the live registry); any other name is a world-frame DMP.
-_SKILL_EXAMPLES = sorted(SUB_ACTIONS)
-
-SkillName = Annotated[
-    str,
-    Path(
-        max_length=64,
-        description="Skill name: a sub-action the executor uses, or any other stored skill.",
-        examples=_SKILL_EXAMPLES,
-    ),
-]
-NewSkillName = Annotated[
-    str,
-    Path(
-        max_length=64,
-        pattern=SKILL_NAME_RE.pattern,
-        description="Skill name: a sub-action (learned in its task frame) or any lower-case"
-        " identifier (a world-frame DMP).",
-        examples=_SKILL_EXAMPLES,
-    ),
-]
-
 
 def skill_out(row: SkillRow) -> SkillOut:
     """The API summary of a stored skill."""

@@ -162,3 +162,32 @@ def test_startup_teaches_when_no_skills_are_stored(make: Callable[..., Settings]
         first = c.get("/skills/reach_after").json()["updated_at"]
     with TestClient(create_app(settings)) as c:  # already stored: not taught again
         assert c.get("/skills/reach_after").json()["updated_at"] == first
+
+
+def test_every_skill_name_the_document_offers_is_served(client: TestClient) -> None:
+    """The skill-name enum is the primitive registry, and no name it offers is refused
+    once the primitives are stored (a server teaches them at startup)."""
+    spec = client.get("/openapi.json").json()
+    names = {
+        path: next(p for p in op["parameters"] if p["name"] == "name")["schema"].get("enum")
+        for path, ops in spec["paths"].items()
+        for method, op in ops.items()
+        if path.startswith("/skills/{name}") and method in ("get", "post")
+    }
+    registry = sorted(s.value for s in SubAction)
+    assert names == {
+        "/skills/{name}": registry,
+        "/skills/{name}/rollout": registry,
+        "/skills/{name}/figure": registry,
+        "/skills/{name}/demonstrations": None,  # any identifier may be fitted: a pattern
+    }
+    for name in registry:
+        r = client.post(
+            f"/skills/{name}/demonstrations", json={"dt": 0.005, "trajectories": [_demo()]}
+        )
+        assert r.status_code == 201, r.text
+    for name in registry:
+        assert client.get(f"/skills/{name}").status_code == 200
+        assert client.get(f"/skills/{name}/figure").status_code == 200
+        r = client.post(f"/skills/{name}/rollout", json={"dt": 0.01})
+        assert r.status_code == 200, r.text
