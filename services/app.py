@@ -24,6 +24,7 @@ from services.jobs.queue import Reaper, make_queue
 from services.middleware import BodySizeLimitMiddleware
 from services.planners import PlannerRegistry
 from services.scenes import SceneRegistry
+from services.schemas.examples import document_examples
 from services.settings import Settings
 from services.skills import teach_if_needed
 from vsl_sp import __version__
@@ -137,6 +138,7 @@ def _document_manual_bodies(app: FastAPI) -> None:
             components.update(schema.pop("$defs", {}))
             components["DemonstrationIn"] = schema
             document_error_responses(spec)
+            document_examples(spec)
             planners = getattr(app.state, "planners", None) or PlannerRegistry(app.state.settings)
             document_body_enum(spec, "/tasks/{task_id}/plans", "post", "planner", planners.names())
             app.openapi_schema = spec

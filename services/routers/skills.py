@@ -5,8 +5,6 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from services import store
-from services.codec import iso_utc
-from services.db.models import SkillRow
 from services.deps import (
     DbSession,
     NewSkillName,
@@ -36,23 +34,6 @@ from vsl_sp.dmp import DmpModel
 
 router = APIRouter(tags=["skills"])
 
-def skill_out(row: SkillRow) -> SkillOut:
-    """The API summary of a stored skill."""
-    model = DmpModel.from_dict(row.dmp)
-    return SkillOut(
-        name=row.name,
-        n_demos=row.n_demos,
-        rmse_m=row.rmse_m,
-        source=row.source,
-        n_basis=model.config.n_basis,
-        duration_s=model.tau,
-        dt=model.dt,
-        start=[float(v) for v in model.start],
-        goal=[float(v) for v in model.goal],
-        updated_at=iso_utc(row.updated_at),
-    )
-
-
 @router.post(
     "/skills/{name}/demonstrations",
     status_code=201,
@@ -71,7 +52,7 @@ def demonstrate_skill(
     row = store.upsert_skill(
         db, name, "demonstrations", fitted.n_demos, fitted.rmse_m, fitted.model.to_dict()
     )
-    return skill_out(row)
+    return SkillOut.of(row)
 
 
 @router.post(
@@ -89,7 +70,7 @@ def teach(body: TeachIn, db: DbSession, settings: SettingsDep) -> TeachOut:
     pull (the paper's section 5.2). Replaces those four skills.
     """
     rows, wall = teach_skills(db, body.demos_per_skill, body.seed, settings.artifacts_dir)
-    return TeachOut(skills=[skill_out(r) for r in rows], wall_s=round(wall, 3))
+    return TeachOut(skills=[SkillOut.of(r) for r in rows], wall_s=round(wall, 3))
 
 
 @router.post(
@@ -127,7 +108,7 @@ def explore(body: ExploreIn, db: DbSession, scenes: ScenesDep) -> ExploreOut:
 @router.get("/skills", response_model=list[SkillOut], summary="List skills")
 def list_skills(db: DbSession) -> list[SkillOut]:
     """Every stored movement primitive."""
-    return [skill_out(r) for r in store.list_skills(db)]
+    return [SkillOut.of(r) for r in store.list_skills(db)]
 
 
 @router.get(
@@ -139,7 +120,7 @@ def list_skills(db: DbSession) -> list[SkillOut]:
 def get_skill(name: SkillName, db: DbSession) -> SkillDetailOut:
     """The skill ``name`` and its DMP as JSON."""
     row = store.get_skill(db, name)
-    return SkillDetailOut(**skill_out(row).model_dump(), dmp=row.dmp)
+    return SkillDetailOut(**SkillOut.of(row).model_dump(), dmp=row.dmp)
 
 
 @router.post(

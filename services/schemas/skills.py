@@ -1,4 +1,8 @@
-"""Schemas of the skill endpoints (IL: DMPs)."""
+"""Schemas of the skill endpoints (IL: DMPs).
+
+The examples of the skills, the rollout and teaching come from a real fitted DMP
+(:mod:`services.schemas.examples`).
+"""
 
 from __future__ import annotations
 
@@ -6,7 +10,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from services.codec import iso_utc
+from services.db.models import SkillRow
 from services.schemas.tasks import DomainOut
+from vsl_sp.dmp import DmpModel
 from vsl_sp.perception.camera import CameraName
 
 #: Largest coordinate magnitude accepted, metres (the arm reaches about one metre).
@@ -54,24 +61,8 @@ class SkillDemonstrationsIn(BaseModel):
     )
 
 
-_SKILL_EXAMPLE: dict[str, Any] = {
-    "name": "pull_approach",
-    "n_demos": 5,
-    "rmse_m": 0.0012,
-    "source": "kinesthetic",
-    "n_basis": 50,
-    "duration_s": 1.2,
-    "dt": 0.002,
-    "start": [0.2, -0.1, 0.1],
-    "goal": [0.35, -0.1, 0.03],
-    "updated_at": "2026-12-14T17:00:00+00:00",
-}
-
-
 class SkillOut(BaseModel):
     """A stored skill."""
-
-    model_config = ConfigDict(json_schema_extra={"examples": [_SKILL_EXAMPLE]})
 
     name: str
     n_demos: int
@@ -84,15 +75,26 @@ class SkillOut(BaseModel):
     goal: list[float]
     updated_at: str
 
+    @classmethod
+    def of(cls, row: SkillRow) -> SkillOut:
+        """The API summary of a stored skill."""
+        model = DmpModel.from_dict(row.dmp)
+        return cls(
+            name=row.name,
+            n_demos=row.n_demos,
+            rmse_m=row.rmse_m,
+            source=row.source,
+            n_basis=model.config.n_basis,
+            duration_s=model.tau,
+            dt=model.dt,
+            start=[float(v) for v in model.start],
+            goal=[float(v) for v in model.goal],
+            updated_at=iso_utc(row.updated_at),
+        )
+
 
 class SkillDetailOut(SkillOut):
     """A stored skill with its DMP parameters."""
-
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [{**_SKILL_EXAMPLE, "dmp": {"weights": [[0.0, 0.0, 0.0]], "tau": 1.2}}]
-        }
-    )
 
     dmp: dict[str, Any]
 
@@ -100,12 +102,7 @@ class SkillDetailOut(SkillOut):
 class RolloutIn(BaseModel):
     """``POST /skills/{name}/rollout``."""
 
-    model_config = ConfigDict(
-        extra="forbid",
-        json_schema_extra={
-            "examples": [{"start": [0.2, -0.1, 0.1], "goal": [0.3, -0.05, 0.03], "dt": 0.01}]
-        },
-    )
+    model_config = ConfigDict(extra="forbid")
 
     start: Point | None = Field(default=None, min_length=3, max_length=3)
     goal: Point | None = Field(default=None, min_length=3, max_length=3)
@@ -115,12 +112,6 @@ class RolloutIn(BaseModel):
 
 class RolloutOut(BaseModel):
     """A generated palm trajectory."""
-
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [{"dt": 0.01, "positions": [[0.2, -0.1, 0.1], [0.2005, -0.1, 0.099]]}]
-        }
-    )
 
     dt: float
     positions: list[Point]
@@ -139,17 +130,6 @@ class TeachIn(BaseModel):
 
 class TeachOut(BaseModel):
     """The skills taught."""
-
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {
-                    "skills": [_SKILL_EXAMPLE],
-                    "wall_s": 12.5,
-                }
-            ]
-        }
-    )
 
     skills: list[SkillOut]
     wall_s: float

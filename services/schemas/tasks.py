@@ -1,4 +1,8 @@
-"""Schemas of the task endpoints (VSL)."""
+"""Schemas of the task endpoints (VSL).
+
+The examples of the learned task, submission and domain are learned from the paper's
+demonstrations by the service's own code (:mod:`services.schemas.examples`).
+"""
 
 from __future__ import annotations
 
@@ -258,46 +262,6 @@ class TaskModelOut(BaseModel):
 class DemonstrationOut(BaseModel):
     """Result of a demonstration submission."""
 
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {
-                    "task_id": "3f2a9c0e4b1d4e6f8a7b6c5d4e3f2a1b",
-                    "demonstration_id": "9c0e4b1d4e6f8a7b6c5d4e3f2a1b3f2a",
-                    "index": 0,
-                    "operations": [
-                        {
-                            "index": 0,
-                            "object": "b_orange",
-                            "color": "orange",
-                            "given_action": "pull",
-                            "action": "pull",
-                            "before": "far",
-                            "after": "near",
-                            "pre": {"pixel": [320.5, 120.0], "table": [0.55, 0.02]},
-                            "post": {"pixel": [321.0, 300.2], "table": [0.38, 0.02]},
-                        }
-                    ],
-                    "task": {
-                        "goal": {"all_objects": None, "by_color": [["orange", "near"]]},
-                        "order": [{"color": "orange", "zone": "near"}],
-                        "n_demonstrations": 1,
-                    },
-                    "domain": [
-                        {
-                            "name": "pull",
-                            "parameters": ["?b"],
-                            "pre_pos": [["far", "?b"]],
-                            "pre_neg": [],
-                            "add": [],
-                            "delete": [["far", "?b"]],
-                        }
-                    ],
-                }
-            ]
-        }
-    )
-
     task_id: str
     demonstration_id: str
     index: int
@@ -366,37 +330,6 @@ class StoredDemonstrationOut(BaseModel):
 class TaskOut(BaseModel):
     """``GET /tasks/{id}``."""
 
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {
-                    "id": "3f2a9c0e4b1d4e6f8a7b6c5d4e3f2a1b",
-                    "name": "pull in order",
-                    "created_at": "2026-12-14T17:00:00Z",
-                    "n_demonstrations": 1,
-                    "goal": {"all_objects": None, "by_color": [["orange", "near"]]},
-                    "order": [{"color": "orange", "zone": "near"}],
-                    "demonstrations": [
-                        {
-                            "id": "9c0e4b1d4e6f8a7b6c5d4e3f2a1b3f2a",
-                            "index": 0,
-                            "camera": "overhead",
-                            "operations": [
-                                {
-                                    "object": "b_orange",
-                                    "color": "orange",
-                                    "action": "pull",
-                                    "before": "far",
-                                    "after": "near",
-                                }
-                            ],
-                        }
-                    ],
-                }
-            ]
-        }
-    )
-
     id: str
     name: str
     created_at: str
@@ -433,26 +366,6 @@ class TaskOut(BaseModel):
 
 class DomainOut(BaseModel):
     """``GET /domain``: the shared action library learned from every task."""
-
-    model_config = ConfigDict(
-        json_schema_extra={
-            "examples": [
-                {
-                    "n_operations": 2,
-                    "actions": [
-                        {
-                            "name": "push",
-                            "parameters": ["?b"],
-                            "pre_pos": [],
-                            "pre_neg": [["far", "?b"]],
-                            "add": [["far", "?b"]],
-                            "delete": [],
-                        }
-                    ],
-                }
-            ]
-        }
-    )
 
     n_operations: int
     actions: list[ActionModelOut]

@@ -62,12 +62,13 @@ __all__ = [
     "default_pddl_dir",
     "regenerate",
     "render_scenario",
+    "symbolic_demonstration",
 ]
 
 N, F = Zone.NEAR, Zone.FAR
 
 
-def _demo(
+def symbolic_demonstration(
     ops: list[tuple[str | None, str, Zone, Zone]], initial: Mapping[str, Zone]
 ) -> Demonstration:
     """A demonstration from ``(action, colour, before, after)`` operations."""
@@ -90,8 +91,8 @@ def _scene(zones: Mapping[str, Zone]) -> SymbolicState:
 
 
 def _primitive_models() -> tuple[list[Demonstration], dict[str, ActionModel]]:
-    push = _demo([("push", "orange", N, F)], {"orange": N})
-    pull = _demo([("pull", "green", F, N)], {"green": F})
+    push = symbolic_demonstration([("push", "orange", N, F)], {"orange": N})
+    pull = symbolic_demonstration([("pull", "green", F, N)], {"green": F})
     return [push, pull], learn_action_models([push, pull])
 
 
@@ -114,9 +115,11 @@ def _table3() -> PlanningTask:
 def _keep_all_near() -> PlanningTask:
     _, models = _primitive_models()
     demos = [
-        _demo([("pull", "orange", F, N)], {"green": N, "orange": F}),
-        _demo([("pull", "green", F, N)], {"green": F, "orange": N}),
-        _demo([(None, "green", F, N), ("pull", "orange", F, N)], {"green": F, "orange": F}),
+        symbolic_demonstration([("pull", "orange", F, N)], {"green": N, "orange": F}),
+        symbolic_demonstration([("pull", "green", F, N)], {"green": F, "orange": N}),
+        symbolic_demonstration(
+            [(None, "green", F, N), ("pull", "orange", F, N)], {"green": F, "orange": F}
+        ),
     ]
     task = learn_task("keep-all-near", demos, models)
     scene = _scene({"orange": F, "green": N, "yellow": F})
@@ -125,7 +128,7 @@ def _keep_all_near() -> PlanningTask:
 
 def _pull_in_order(use_order: bool) -> PlanningTask:
     _, models = _primitive_models()
-    demo = _demo(
+    demo = symbolic_demonstration(
         [("pull", "orange", F, N), ("pull", "green", F, N), ("pull", "yellow", F, N)],
         {"orange": F, "green": F, "yellow": F},
     )
@@ -151,7 +154,7 @@ MOVE_TWICE_OPERATIONS: list[tuple[str | None, str, Zone, Zone]] = [
 
 def _move_twice() -> PlanningTask:
     _, models = _primitive_models()
-    demo = _demo(MOVE_TWICE_OPERATIONS, MOVE_TWICE_INITIAL)
+    demo = symbolic_demonstration(MOVE_TWICE_OPERATIONS, MOVE_TWICE_INITIAL)
     task = learn_task("move-twice", [demo], models)
     return build_task(
         models.values(), _scene(MOVE_TWICE_INITIAL), task, provenance=_provenance([demo])
@@ -170,7 +173,7 @@ FIG24_DEMONSTRATIONS: tuple[tuple[tuple[str, ...], Mapping[str, Zone]], ...] = (
 def _pull_in_order_preconditions() -> PlanningTask:
     _, models = _primitive_models()
     demos = [
-        _demo([("pull", c, F, N) for c in pulled], initial)
+        symbolic_demonstration([("pull", c, F, N) for c in pulled], initial)
         for pulled, initial in FIG24_DEMONSTRATIONS
     ]
     task = learn_task("pull-in-order-preconditions", demos, models)

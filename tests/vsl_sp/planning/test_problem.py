@@ -105,9 +105,13 @@ def test_pddl_names():
 
 # ------------------------------------------------- a cube moved more than once
 def _move_twice_demo():
-    from vsl_sp.planning.scenarios import MOVE_TWICE_INITIAL, MOVE_TWICE_OPERATIONS, _demo
+    from vsl_sp.planning.scenarios import (
+        MOVE_TWICE_INITIAL,
+        MOVE_TWICE_OPERATIONS,
+        symbolic_demonstration,
+    )
 
-    return _demo(MOVE_TWICE_OPERATIONS, MOVE_TWICE_INITIAL)
+    return symbolic_demonstration(MOVE_TWICE_OPERATIONS, MOVE_TWICE_INITIAL)
 
 
 def test_each_move_of_a_cube_moved_twice_is_its_own_step():
