@@ -11,7 +11,7 @@ import hmac
 from collections.abc import Iterator
 from typing import Annotated, Any
 
-from fastapi import Depends, Path, Request
+from fastapi import Depends, Path, Query, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -21,6 +21,7 @@ from services.planners import PlannerRegistry
 from services.scenes import SceneRegistry
 from services.settings import Settings
 from services.skills import SKILL_NAME_RE, SUB_ACTIONS
+from vsl_sp.perception.camera import CameraName
 
 
 def _state(request: Request, name: str) -> Any:
@@ -96,7 +97,7 @@ JobsDep = Annotated[JobQueue, Depends(get_jobs)]
 SessionsDep = Annotated[sessionmaker[Session], Depends(get_session_factory)]
 WriteAccess = Depends(require_write_access)
 
-# -- path parameters shared by routers ---------------------------------------------
+# -- path parameters shared by routers ----------------------------------------------
 
 #: The sub-actions the executor chains (the live registry); any other name is a world-frame DMP.
 _SKILL_EXAMPLES = sorted(SUB_ACTIONS)
@@ -122,3 +123,7 @@ NewSkillName = Annotated[
         examples=_SKILL_EXAMPLES,
     ),
 ]
+
+# -- query parameters shared by routers --------------------------------------------
+
+CameraQuery = Annotated[CameraName, Query(description="The camera.")]

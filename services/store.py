@@ -69,15 +69,19 @@ def _get(db: Session, cls: type[RowT], key: str, what: str) -> RowT:
     return row
 
 
+def _insert(db: Session, row: RowT) -> RowT:
+    """Add ``row`` and flush it (its defaults, e.g. its id, are then set)."""
+    db.add(row)
+    db.flush()
+    return row
+
+
 # -------------------------------------------------------------------------- scenes
 def add_scene(
     db: Session, scene_id: str, seed: int, spec: dict[str, Any], state: dict[str, Any]
 ) -> SceneRow:
     """Store a new scene's spec and initial ground-truth state."""
-    row = SceneRow(id=scene_id, seed=seed, spec=spec, state=state)
-    db.add(row)
-    db.flush()
-    return row
+    return _insert(db, SceneRow(id=scene_id, seed=seed, spec=spec, state=state))
 
 
 def get_scene(db: Session, scene_id: str) -> SceneRow:
@@ -107,10 +111,7 @@ def set_scene_state_if(
 # --------------------------------------------------------------------------- tasks
 def create_task(db: Session, name: str, goal_learning: str = "rules") -> TaskRow:
     """Store a new task (no demonstrations, nothing learned yet)."""
-    row = TaskRow(name=name, goal_learning=goal_learning)
-    db.add(row)
-    db.flush()
-    return row
+    return _insert(db, TaskRow(name=name, goal_learning=goal_learning))
 
 
 def get_task(db: Session, task_id: str) -> TaskRow:
@@ -285,9 +286,7 @@ def add_demonstration(
         perception=list(perception),
         source=source,
     )
-    db.add(demo)
-    db.flush()
-    return demo
+    return _insert(db, demo)
 
 
 def demonstration_of(row: DemonstrationRow) -> Demonstration:
@@ -443,10 +442,7 @@ def list_skills(db: Session) -> Sequence[SkillRow]:
 # --------------------------------------------------------------------------- plans
 def add_plan(db: Session, **fields: Any) -> PlanRow:
     """Store a plan (see :class:`services.db.models.PlanRow` for the fields)."""
-    row = PlanRow(**fields)
-    db.add(row)
-    db.flush()
-    return row
+    return _insert(db, PlanRow(**fields))
 
 
 def get_plan(db: Session, plan_id: str) -> PlanRow:
@@ -528,10 +524,7 @@ def exploration_task(db: Session, name: str) -> TaskRow:
 
 def add_trial(db: Session, **fields: Any) -> ExplorationTrialRow:
     """Store one exploration trial (its columns as keywords)."""
-    row = ExplorationTrialRow(**fields)
-    db.add(row)
-    db.flush()
-    return row
+    return _insert(db, ExplorationTrialRow(**fields))
 
 
 def trial_count(db: Session, task_id: str) -> int:

@@ -14,7 +14,7 @@ from pydantic import BaseModel
 
 from services import store, views
 from services.codec import iso_utc, task_model_from_json
-from services.deps import DbSession, ScenesDep, SettingsDep, SkillName
+from services.deps import CameraQuery, DbSession, ScenesDep, SettingsDep, SkillName
 from services.errors import ConflictError
 from services.explain import DemonstrationRef, explain_task
 from services.gallery import operation_image
@@ -31,7 +31,6 @@ from services.schemas.browse import (
 )
 from services.schemas.common import error_responses
 from vsl_sp.errors import NotFoundError
-from vsl_sp.perception.camera import CameraName
 
 router = APIRouter()
 
@@ -126,7 +125,7 @@ def scene_pixels(
     scene_id: str,
     db: DbSession,
     scenes: ScenesDep,
-    camera: Annotated[CameraName, Query(description="The camera.")] = "overhead",
+    camera: CameraQuery = "overhead",
 ) -> SceneView:
     """Each cube's centre projected with the camera's model (the cubes as they rest now)."""
     live = live_scene(db, scenes, scene_id)

@@ -9,7 +9,7 @@ from fastapi.responses import Response
 
 from services import store
 from services.db.models import SceneRow, new_id
-from services.deps import DbSession, ScenesDep, WriteAccess
+from services.deps import CameraQuery, DbSession, ScenesDep, WriteAccess
 from services.images import b64_png, encode_png
 from services.scenes import (
     ground_truth,
@@ -20,7 +20,6 @@ from services.scenes import (
 )
 from services.schemas.common import error_responses
 from services.schemas.scenes import ObjectOut, SceneCreate, SceneOut, TutorIn, TutorOut
-from vsl_sp.perception.camera import CameraName
 
 router = APIRouter(tags=["scenes"])
 
@@ -90,7 +89,7 @@ def observe_scene(
     scene_id: str,
     db: DbSession,
     scenes: ScenesDep,
-    camera: Annotated[CameraName, Query(description="The camera.")] = "overhead",
+    camera: CameraQuery = "overhead",
     annotated: Annotated[
         bool, Query(description="Draw what perception sees (borderline, cubes, zones).")
     ] = False,

@@ -38,7 +38,6 @@ from unified_planning.plans import ActionInstance
 from vsl_sp.errors import (
     InvalidInputError,
     PlannerFailedError,
-    PlannerTimeoutError,
     UnsolvableError,
 )
 from vsl_sp.planning.pddl_io import PddlFiles, write_pddl, write_up_pddl_with_names
@@ -52,7 +51,7 @@ from vsl_sp.planning.planners._adapters import (
 from vsl_sp.planning.planners._compile import build_and_compile
 from vsl_sp.planning.planners._outcome import Outcome
 from vsl_sp.planning.planners._output import plan_from_output
-from vsl_sp.planning.planners._process import ProcessTimeoutError, run_process
+from vsl_sp.planning.planners._process import run_planner
 from vsl_sp.planning.problem import PlanningTask
 from vsl_sp.planning.up_model import UP_LOCK
 from vsl_sp.symbols import PlanStep
@@ -315,14 +314,7 @@ def solve_external(task: PlanningTask, planner: ExternalPlanner, timeout_s: floa
         (d / "problem.pddl").write_text(given.files.problem)
         plan_path = d / "plan.txt"
         argv = planner.argv(str(d / "domain.pddl"), str(d / "problem.pddl"), str(plan_path))
-        try:
-            out = run_process(argv, timeout_s=timeout_s, cwd=tmp)
-        except ProcessTimeoutError:
-            raise PlannerTimeoutError(
-                f"{planner.name}: time limit of {timeout_s:g} s reached"
-            ) from None
-        except OSError as exc:
-            raise PlannerFailedError(f"{planner.name}: cannot start {argv[0]!r}: {exc}") from exc
+        out = run_planner(planner.name, argv, timeout_s=timeout_s, cwd=tmp)
         timings["search"] = time.perf_counter() - t1
         text = _plan_output(plan_path, out.stdout)
     raw = plan_from_output(text, given.actions)

@@ -42,7 +42,7 @@ from unified_planning.plans import ActionInstance
 from vsl_sp.errors import PlannerFailedError, PlannerTimeoutError, UnsolvableError
 from vsl_sp.planning.planners._compile import build_and_compile
 from vsl_sp.planning.planners._outcome import Outcome
-from vsl_sp.planning.planners._process import ProcessTimeoutError, run_process
+from vsl_sp.planning.planners._process import run_planner
 from vsl_sp.planning.planners._to_fd import FdNames, up_to_fd_task
 from vsl_sp.planning.problem import PlanningTask
 from vsl_sp.planning.up_model import UP_LOCK
@@ -188,14 +188,9 @@ def solve_fast_downward(task: PlanningTask, timeout_s: float) -> Outcome:
     with tempfile.TemporaryDirectory(prefix="vsl-sp-fd-") as tmp:
         plan_file = Path(tmp) / "sas_plan"
         cmd = [str(search_binary()), *LAMA_FIRST, "--internal-plan-file", str(plan_file)]
-        try:
-            out = run_process(cmd, timeout_s=remaining, stdin_text=sas, cwd=tmp)
-        except ProcessTimeoutError:
-            raise PlannerTimeoutError(
-                f"fast-downward: time limit of {timeout_s:g} s reached"
-            ) from None
-        except OSError as exc:
-            raise PlannerFailedError(f"fast-downward: cannot run {cmd[0]}: {exc}") from exc
+        out = run_planner(
+            "fast-downward", cmd, timeout_s=remaining, limit_s=timeout_s, stdin_text=sas, cwd=tmp
+        )
         timings["search"] = time.perf_counter() - t4
         if out.returncode in _SEARCH_UNSOLVABLE:
             raise UnsolvableError("fast-downward: the problem has no plan")

@@ -39,9 +39,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from vsl_sp.errors import PlannerFailedError, PlannerTimeoutError
 from vsl_sp.planning.planners._schedule import current_nice
 
-__all__ = ["WATCHDOG", "ProcessOutput", "ProcessTimeoutError", "run_process"]
+__all__ = ["WATCHDOG", "ProcessOutput", "ProcessTimeoutError", "run_planner", "run_process"]
 
 
 #: The watchdog (argv: parent pid, deadline as time.time(), niceness, "--", command...).
@@ -160,3 +161,33 @@ def run_process(
     if _WATCHED and "vsl-sp watchdog: the planner's own time limit passed" in err:
         raise ProcessTimeoutError(f"killed after {timeout_s:g} s")
     return ProcessOutput(proc.returncode, out, err)
+
+
+def run_planner(
+    name: str,
+    command: Sequence[str],
+    *,
+    timeout_s: float,
+    limit_s: float | None = None,
+    stdin_text: str | None = None,
+    cwd: str | None = None,
+) -> ProcessOutput:
+    """:func:`run_process` for planner ``name``, its failures as planner errors.
+
+    ``limit_s`` is the request's whole time limit, for the message (default
+    ``timeout_s``, what is left of it for this process).
+
+    Raises
+    ------
+    PlannerTimeoutError
+        The time limit passed (the process group was killed).
+    PlannerFailedError
+        The command could not be started.
+    """
+    try:
+        return run_process(command, timeout_s=timeout_s, stdin_text=stdin_text, cwd=cwd)
+    except ProcessTimeoutError:
+        limit = timeout_s if limit_s is None else limit_s
+        raise PlannerTimeoutError(f"{name}: time limit of {limit:g} s reached") from None
+    except OSError as exc:
+        raise PlannerFailedError(f"{name}: cannot run {str(command[0])!r}: {exc}") from exc
