@@ -14,11 +14,11 @@ from pydantic import BaseModel
 
 from services import store, views
 from services.codec import iso_utc, task_model_from_json
-from services.deps import DbSession, ScenesDep, SettingsDep
+from services.deps import CameraQuery, DbSession, ScenesDep, SettingsDep, SkillName
 from services.errors import ConflictError
 from services.explain import DemonstrationRef, explain_task
 from services.gallery import operation_image
-from services.scenes import check_camera, live_scene
+from services.scenes import CAMERAS, live_scene
 from services.schemas.browse import (
     CubePixel,
     ExecutionSummary,
@@ -125,10 +125,9 @@ def scene_pixels(
     scene_id: str,
     db: DbSession,
     scenes: ScenesDep,
-    camera: Annotated[str, Query(max_length=32, description="'overhead' or 'eye'")] = "overhead",
+    camera: CameraQuery = "overhead",
 ) -> SceneView:
     """Each cube's centre projected with the camera's model (the cubes as they rest now)."""
-    check_camera(camera)
     live = live_scene(db, scenes, scene_id)
 
     cubes = live.run(lambda sim: views.cube_pixels(sim, camera))
@@ -143,7 +142,6 @@ def scene_pixels(
 )
 def palette() -> PaletteOut:
     """The simulator's palette and cameras."""
-    from services.scenes import CAMERAS
     from sim import color_names, rgb
 
     names = list(color_names())
@@ -206,7 +204,7 @@ def operation_png(
     summary="Data of a Fig. 19-like plot: recordings and the stored DMP's reproductions",
 )
 def get_skill_figure(
-    name: Annotated[str, Path(max_length=64)], db: DbSession, settings: SettingsDep
+    name: SkillName, db: DbSession, settings: SettingsDep
 ) -> SkillFigure:
     """Each kept recording, and the stored DMP rolled out from a shifted start to its goal."""
     row = store.get_skill(db, name)

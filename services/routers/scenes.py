@@ -9,10 +9,9 @@ from fastapi.responses import Response
 
 from services import store
 from services.db.models import SceneRow, new_id
-from services.deps import DbSession, ScenesDep, WriteAccess
+from services.deps import CameraQuery, DbSession, ScenesDep, WriteAccess
 from services.images import b64_png, encode_png
 from services.scenes import (
-    check_camera,
     ground_truth,
     live_scene,
     sim_state,
@@ -21,7 +20,6 @@ from services.scenes import (
 )
 from services.schemas.common import error_responses
 from services.schemas.scenes import ObjectOut, SceneCreate, SceneOut, TutorIn, TutorOut
-from services.schemas.tasks import CameraName
 
 router = APIRouter(tags=["scenes"])
 
@@ -91,13 +89,12 @@ def observe_scene(
     scene_id: str,
     db: DbSession,
     scenes: ScenesDep,
-    camera: Annotated[CameraName, Query(description="The camera.")] = "overhead",
+    camera: CameraQuery = "overhead",
     annotated: Annotated[
         bool, Query(description="Draw what perception sees (borderline, cubes, zones).")
     ] = False,
 ) -> Response:
     """Rest the arm, let the cubes settle, render the camera (640x480 RGB PNG)."""
-    check_camera(camera)
     live = live_scene(db, scenes, scene_id)
     image, cam = live.run(lambda sim: (sim.observe(camera), sim.camera_model(camera)))
     if annotated:

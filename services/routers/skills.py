@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Annotated
-
-from fastapi import APIRouter, Path
+from fastapi import APIRouter
 
 from services import store
-from services.codec import iso_utc
-from services.db.models import SkillRow
-from services.deps import DbSession, ScenesDep, SettingsDep, WriteAccess
+from services.deps import (
+    DbSession,
+    NewSkillName,
+    ScenesDep,
+    SettingsDep,
+    SkillName,
+    WriteAccess,
+)
 from services.exploration import explore_and_learn
 from services.gallery import save_skill_recordings
 from services.schemas.common import error_responses
@@ -26,57 +29,10 @@ from services.schemas.skills import (
     TrialOut,
 )
 from services.schemas.tasks import DomainOut
-from services.skills import (
-    SKILL_NAME_RE,
-    SUB_ACTIONS,
-    check_skill_name,
-    fit_skill,
-    rollout,
-    teach_skills,
-)
+from services.skills import check_skill_name, fit_skill, rollout, teach_skills
 from vsl_sp.dmp import DmpModel
 
 router = APIRouter(tags=["skills"])
-
-#: The sub-actions the executor chains (the live registry); any other name is a world-frame DMP.
-_SKILL_EXAMPLES = sorted(SUB_ACTIONS)
-
-SkillName = Annotated[
-    str,
-    Path(
-        max_length=64,
-        description="Skill name: a sub-action the executor uses, or any other stored skill.",
-        examples=_SKILL_EXAMPLES,
-    ),
-]
-NewSkillName = Annotated[
-    str,
-    Path(
-        max_length=64,
-        pattern=SKILL_NAME_RE.pattern,
-        description="Skill name: a sub-action (learned in its task frame) or any lower-case"
-        " identifier (a world-frame DMP).",
-        examples=_SKILL_EXAMPLES,
-    ),
-]
-
-
-def skill_out(row: SkillRow) -> SkillOut:
-    """The API summary of a stored skill."""
-    model = DmpModel.from_dict(row.dmp)
-    return SkillOut(
-        name=row.name,
-        n_demos=row.n_demos,
-        rmse_m=row.rmse_m,
-        source=row.source,
-        n_basis=model.config.n_basis,
-        duration_s=model.tau,
-        dt=model.dt,
-        start=[float(v) for v in model.start],
-        goal=[float(v) for v in model.goal],
-        updated_at=iso_utc(row.updated_at),
-    )
-
 
 @router.post(
     "/skills/{name}/demonstrations",
@@ -96,7 +52,7 @@ def demonstrate_skill(
     row = store.upsert_skill(
         db, name, "demonstrations", fitted.n_demos, fitted.rmse_m, fitted.model.to_dict()
     )
-    return skill_out(row)
+    return SkillOut.of(row)
 
 
 @router.post(
@@ -114,7 +70,7 @@ def teach(body: TeachIn, db: DbSession, settings: SettingsDep) -> TeachOut:
     pull (the paper's section 5.2). Replaces those four skills.
     """
     rows, wall = teach_skills(db, body.demos_per_skill, body.seed, settings.artifacts_dir)
-    return TeachOut(skills=[skill_out(r) for r in rows], wall_s=round(wall, 3))
+    return TeachOut(skills=[SkillOut.of(r) for r in rows], wall_s=round(wall, 3))
 
 
 @router.post(
@@ -152,7 +108,7 @@ def explore(body: ExploreIn, db: DbSession, scenes: ScenesDep) -> ExploreOut:
 @router.get("/skills", response_model=list[SkillOut], summary="List skills")
 def list_skills(db: DbSession) -> list[SkillOut]:
     """Every stored movement primitive."""
-    return [skill_out(r) for r in store.list_skills(db)]
+    return [SkillOut.of(r) for r in store.list_skills(db)]
 
 
 @router.get(
@@ -164,7 +120,7 @@ def list_skills(db: DbSession) -> list[SkillOut]:
 def get_skill(name: SkillName, db: DbSession) -> SkillDetailOut:
     """The skill ``name`` and its DMP as JSON."""
     row = store.get_skill(db, name)
-    return SkillDetailOut(**skill_out(row).model_dump(), dmp=row.dmp)
+    return SkillDetailOut(**SkillOut.of(row).model_dump(), dmp=row.dmp)
 
 
 @router.post(

@@ -10,6 +10,8 @@ from fastapi.testclient import TestClient
 
 from services.app import create_app
 from services.settings import Settings
+from vsl_sp.dmp import DmpModel
+from vsl_sp.execution import PrimitiveLibrary, SubAction
 
 
 def _demo(offset: float = 0.0, n: int = 200) -> list[list[float]]:
@@ -110,6 +112,25 @@ def test_sub_action_skill_is_learned_in_its_task_frame(client: TestClient) -> No
     assert np.linalg.norm(pos[-1] - goal) < 0.01
 
 
+
+def test_sub_action_rollout_is_the_executors_trajectory(client: TestClient) -> None:
+    """The API's rollout of a sub-action is the primitive library's, not a copy of it."""
+    r = client.post(
+        "/skills/move_forward/demonstrations",
+        json={"dt": 0.005, "trajectories": [_demo(), _demo(0.01)]},
+    )
+    assert r.status_code == 201, r.text
+    model = DmpModel.from_dict(client.get("/skills/move_forward").json()["dmp"])
+    library = PrimitiveLibrary(skills={SubAction.MOVE_FORWARD: model})
+    start, goal = [0.1, -0.05, 0.04], [0.05, -0.25, 0.04]
+    body = {"start": start, "goal": goal, "dt": 0.01, "duration_s": 0.8}
+    r = client.post("/skills/move_forward/rollout", json=body)
+    assert r.status_code == 200, r.text
+    expected = library.sub_action_trajectory(
+        SubAction.MOVE_FORWARD, start, goal, 0.01, duration=0.8
+    )
+    np.testing.assert_allclose(np.asarray(r.json()["positions"]), expected, atol=1e-12)
+
 SIX = [
     "move_backward",
     "move_forward",
@@ -141,3 +162,32 @@ def test_startup_teaches_when_no_skills_are_stored(make: Callable[..., Settings]
         first = c.get("/skills/reach_after").json()["updated_at"]
     with TestClient(create_app(settings)) as c:  # already stored: not taught again
         assert c.get("/skills/reach_after").json()["updated_at"] == first
+
+
+def test_every_skill_name_the_document_offers_is_served(client: TestClient) -> None:
+    """The skill-name enum is the primitive registry, and no name it offers is refused
+    once the primitives are stored (a server teaches them at startup)."""
+    spec = client.get("/openapi.json").json()
+    names = {
+        path: next(p for p in op["parameters"] if p["name"] == "name")["schema"].get("enum")
+        for path, ops in spec["paths"].items()
+        for method, op in ops.items()
+        if path.startswith("/skills/{name}") and method in ("get", "post")
+    }
+    registry = sorted(s.value for s in SubAction)
+    assert names == {
+        "/skills/{name}": registry,
+        "/skills/{name}/rollout": registry,
+        "/skills/{name}/figure": registry,
+        "/skills/{name}/demonstrations": None,  # any identifier may be fitted: a pattern
+    }
+    for name in registry:
+        r = client.post(
+            f"/skills/{name}/demonstrations", json={"dt": 0.005, "trajectories": [_demo()]}
+        )
+        assert r.status_code == 201, r.text
+    for name in registry:
+        assert client.get(f"/skills/{name}").status_code == 200
+        assert client.get(f"/skills/{name}/figure").status_code == 200
+        r = client.post(f"/skills/{name}/rollout", json={"dt": 0.01})
+        assert r.status_code == 200, r.text
