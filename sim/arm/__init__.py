@@ -19,6 +19,7 @@ from sim.arm._config import (
 )
 from sim.arm._corridor import corridor_geometry, refiner, workspace
 from sim.arm._ik import IKSettings, PalmIK, palm_toward_robot
+from sim.arm._landing import LANDING, measure_landing
 from sim.arm._paths import min_jerk_profile, min_jerk_segment, segment_duration, via_point_path
 from sim.arm._robot import SimRobot, kinematic_model, resample
 from sim.arm._scripted import (
@@ -38,6 +39,7 @@ from sim.simulator import ARM_JOINTS, TORSO_JOINTS
 __all__ = [
     "ARM_JOINTS",
     "HOME_POSE",
+    "LANDING",
     "PALM_SITE",
     "REST_POSE",
     "RETRACT_LOW_POSE",
@@ -54,6 +56,7 @@ __all__ = [
     "corridor_geometry",
     "is_upright",
     "kinematic_model",
+    "measure_landing",
     "min_jerk_profile",
     "min_jerk_segment",
     "move_backward_goal",

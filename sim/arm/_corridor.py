@@ -126,20 +126,21 @@ def workspace(primitive: PrimitiveGeometry | None = None) -> Workspace:
     )
 
 
-
-
 def refiner(
     model: mujoco.MjModel,
     primitive: PrimitiveGeometry | None = None,
     settings: RefinerSettings | None = None,
 ) -> Refiner:
-    """The geometric refinement for a simulated scene: footprints from ``model``'s MJCF."""
+    """The geometric refinement for a simulated scene: footprints from ``model``'s MJCF,
+    landing maps :data:`sim.arm.LANDING` (unless ``settings`` say otherwise)."""
+    from sim.arm._landing import LANDING  # _landing measures with this function
+
     prim = primitive or PrimitiveGeometry()
     return Refiner(
         prim,
         corridor_geometry(model, primitive=prim),
         workspace(prim),
-        settings or RefinerSettings(),
+        settings or RefinerSettings(landing=LANDING),
     )
 
 

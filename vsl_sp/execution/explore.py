@@ -91,8 +91,9 @@ def explore(
     def keep(image: NDArray[np.uint8], _: PerceivedScene) -> None:
         images.append(image)
 
-    looker = PlanExecutor(robot, library, {}, settings=ExecutorSettings(camera=camera),
-                          on_observation=keep)
+    looker = PlanExecutor(
+        robot, library, {}, settings=ExecutorSettings(camera=camera), on_observation=keep
+    )
     out: list[Trial] = []
     for i in range(trials):
         view = looker.look()
@@ -101,15 +102,15 @@ def explore(
         if not seen:
             raise InvalidInputError("the robot sees no cube to try its skills on")
         turn = [actions[(i + k) % len(actions)] for k in range(len(actions))]
-        action, zone = next(((a, z) for a, z in turn if any(o.zone is z for o in seen)),
-                            turn[0])
+        action, zone = next(((a, z) for a, z in turn if any(o.zone is z for o in seen)), turn[0])
         candidates = [o for o in seen if o.zone is zone] or seen
         obj = candidates[int(rng.integers(len(candidates)))]
         message = ""
         try:
             robot.go_home()
-            motion = library.motion(action, obj.xy, view.line, robot.palm_position(),
-                                    robot.control_dt)
+            motion = library.motion(
+                action, obj.xy, view.line, robot.palm_position(), robot.control_dt
+            )
             robot.follow(motion.positions, robot.control_dt)
         except (ExecutionError, NotFoundError) as exc:
             message = str(exc)

@@ -385,6 +385,15 @@ class PlanExecutor:
             no_slides = dataclasses.replace(refiner.settings, max_clearing=0)
             refiner = dataclasses.replace(refiner, settings=no_slides)
         schedule = refiner.schedule(keys, positions, view.line)
+        if (
+            not schedule.moves
+            and refiner is not self.refiner
+            and self.refiner.settings.max_clearing
+            and len(run.clearing) < self.settings.max_clearing_steps
+        ):
+            # the slides so far left the way blocked (a cube landed off its prediction):
+            # slide again from where the cubes are now, within max_clearing_steps
+            schedule = self.refiner.schedule(keys, positions, view.line)
         if schedule.moves:
             return schedule.moves[0]
         # blocked after a disturbance: the least blocked motion of the first free step

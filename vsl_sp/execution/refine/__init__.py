@@ -17,6 +17,10 @@ perceived cube positions:
 * **clearing moves** (:meth:`Refiner.clear_way`): when no corridor is clear,
   slides of the blocking cubes (or of the moved one) along the line, which
   keep every cube in its zone, so the symbolic plan is unchanged;
+* **landing** (:class:`Landing`): a cube moved obliquely slides along the
+  hand and drifts a little sideways; the robot's measured landing map is
+  inverted so the cube lands where chosen and the next steps are planned
+  from there;
 * **feasibility**: a :class:`Schedule` with ``blocked`` set names the cube,
   the cubes in its way and why, before anything moves.
 
@@ -38,6 +42,7 @@ from vsl_sp.execution.refine._refiner import Refiner
 from vsl_sp.execution.refine._types import (
     MOVE_SIGN,
     Blocked,
+    Landing,
     Refinement,
     RefinerSettings,
     Schedule,
@@ -50,6 +55,7 @@ __all__ = [
     "MOVE_SIGN",
     "Blocked",
     "CorridorGeometry",
+    "Landing",
     "Refinement",
     "Refiner",
     "RefinerSettings",

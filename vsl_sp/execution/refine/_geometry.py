@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import ActionGoals, PrimitiveGeometry, unit2
+from vsl_sp.execution.refine._types import Landing
 
 FloatArray = NDArray[np.float64]
 
@@ -341,6 +342,26 @@ def motion_goals(
     )
 
 
+def commanded_targets(
+    cube_xy: FloatArray,
+    landings: FloatArray,
+    landing: Landing | None,
+    corridor: CorridorGeometry,
+) -> FloatArray:
+    """Where to command each move (K, 2) so the cube at ``cube_xy`` lands at ``landings`` (K, 2).
+
+    ``landing`` maps a commanded displacement to the actual one in the hand
+    frame (:class:`~vsl_sp.execution.refine.Landing`); ``None``: the cube lands
+    where commanded.
+    """
+    if landing is None:
+        return np.array(landings, dtype=np.float64)
+    frame = hand_frame(corridor)
+    cmd = landing.command((landings - cube_xy) @ frame.T)
+    out: FloatArray = cube_xy + cmd @ frame
+    return out
+
+
 def hand_points(
     reach: FloatArray, end: FloatArray, dirs: FloatArray, prim: PrimitiveGeometry
 ) -> FloatArray:
@@ -376,6 +397,7 @@ __all__ = [
     "CorridorGeometry",
     "Workspace",
     "box_gaps",
+    "commanded_targets",
     "contact_palms",
     "corridor_gaps",
     "footprint_boxes",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -15,6 +16,7 @@ from vsl_sp.execution.refine._geometry import (
     CorridorGeometry,
     Workspace,
     box_gaps,
+    commanded_targets,
     contact_palms,
     corridor_gaps,
     footprint_boxes,
@@ -41,7 +43,6 @@ FloatArray = NDArray[np.float64]
 
 Boxes = tuple[FloatArray, FloatArray]
 """Rectangles in the hand frame: centres (M, 2) and half extents (M, 2), world metres."""
-
 
 
 @dataclass
@@ -117,7 +118,8 @@ class Refiner:
             )
             extra = np.abs((targets - point) @ n) - p.zone_depth
             cost = np.abs(angles) + 2.0 * extra
-        reach, end, dirs, offset = contact_palms(action, c, targets, p, g)
+        commands = commanded_targets(c, targets, s.landing_of(action), g)
+        reach, end, dirs, offset = contact_palms(action, c, commands, p, g)
         palms = hand_points(reach, end, dirs, p)
         keep = (
             self.workspace.cubes_inside(targets)
@@ -126,13 +128,15 @@ class Refiner:
         )
         names = tuple(sorted(o for o in positions if o != symbol))
         others = np.array([positions[o] for o in names], dtype=np.float64).reshape(-1, 2)
-        targets, angles, palms, cost = targets[keep], angles[keep], palms[keep], cost[keep]
+        targets, commands, angles = targets[keep], commands[keep], angles[keep]
+        palms, cost = palms[keep], cost[keep]
         start = np.broadcast_to(c, targets.shape)
-        along = ((targets - c) @ n)[:, None] * n
-        lagging = c + along + s.lateral_follow * (targets - c - along)
+        along = ((commands - c) @ n)[:, None] * n
+        lagging = c + along + s.lateral_follow * (commands - c - along)
         cube_path = np.concatenate(
             [
                 polyline(np.stack([start, targets], axis=1)),
+                polyline(np.stack([start, commands], axis=1)),
                 polyline(np.stack([start, lagging], axis=1)),
             ],
             axis=1,
@@ -149,7 +153,15 @@ class Refiner:
         # clear ones first, cheapest first; then blocked ones, largest clearance first
         order = np.lexsort((np.where(clear, cost, -clearance), ~clear))
         return _Candidates(
-            action, symbol, c, targets[order], angles[order], gaps[order], clear[order], names
+            action,
+            symbol,
+            c,
+            targets[order],
+            commands[order],
+            angles[order],
+            gaps[order],
+            clear[order],
+            names,
         )
 
     def options(
@@ -180,7 +192,10 @@ class Refiner:
         return Refinement(
             action=cands.action,
             symbol=cands.symbol,
-            goals=motion_goals(cands.action, cands.start, cands.targets[i], self.primitive, g),
+            goals=dataclasses.replace(
+                motion_goals(cands.action, cands.start, cands.commands[i], self.primitive, g),
+                cube_target=cands.targets[i].copy(),  # where it lands (settings.landing)
+            ),
             clearance_m=float(row[j]) if j >= 0 else math.inf,
             nearest=cands.names[j] if j >= 0 else None,
             blockers=tuple(cands.names[m] for m in np.nonzero(row < g.margin)[0]),
@@ -248,26 +263,36 @@ class Refiner:
             return None
         blocking = np.nonzero((cands.gaps < self.corridor.margin).any(axis=0))[0]
         movers = [symbol, *(cands.names[j] for j in blocking)]
-        best: tuple[tuple[Refinement, ...], Refinement] | None = None
-        best_key = (math.inf, math.inf)
-        for mover in movers:
-            slides = self._candidates("slide", mover, positions, line, reserved)
-            for i in range(len(slides.targets)):
-                if not slides.clear[i]:
-                    break
-                to = (float(slides.targets[i][0]), float(slides.targets[i][1]))
-                moved = {**positions, mover: to}
-                rest = self.clear_way(action, symbol, moved, line, budget - 1, reserved)
-                if rest is None:
+        for depth in range(1, budget + 1):  # fewest slides first: one slide if one does
+            best: tuple[tuple[Refinement, ...], Refinement] | None = None
+            best_key = math.inf
+            for mover in movers:
+                slides = self._candidates("slide", mover, positions, line, reserved)
+                found: list[tuple[tuple[Refinement, ...], Refinement]] = []
+                for i in range(len(slides.targets)):
+                    if not slides.clear[i] or len(found) >= 2:
+                        break
+                    way = slides.targets[i] - slides.start
+                    if found and float(way @ found[0][0][0].approach) <= 0.0:
+                        continue  # the next length the same way, not the other way
+                    to = (float(slides.targets[i][0]), float(slides.targets[i][1]))
+                    moved = {**positions, mover: to}
+                    rest = self.clear_way(action, symbol, moved, line, depth - 1, reserved)
+                    if rest is not None:
+                        found.append(((self._refinement(slides, i), *rest[0]), rest[1]))
+                # one slide length beyond the shortest that opens the corridor, where that
+                # opens it too: a slide's landing scatter (~1 cm) then leaves it open
+                pick = found[-1] if found else None
+                if pick is None:
                     continue
-                chain = (self._refinement(slides, i), *rest[0])
                 length = sum(
-                    float(np.hypot(*(r.goals.cube_target - r.goals.cube_start))) for r in chain
+                    float(np.hypot(*(r.goals.cube_target - r.goals.cube_start))) for r in pick[0]
                 )
-                if (len(chain), length) < best_key:
-                    best, best_key = (chain, rest[1]), (len(chain), length)
-                break  # longer slides of the same cube only cost more
-        return best
+                if length < best_key:
+                    best, best_key = pick, length
+            if best is not None:
+                return best
+        return None
 
     # -- many steps ----------------------------------------------------------------
     def schedule(
@@ -278,6 +303,7 @@ class Refiner:
     ) -> Schedule:
         """Order ``steps`` and choose every motion, predicting where each cube ends.
 
+        A schedule without clearing moves is searched first, then one with them.
         Depth-first over the steps that may go next (:func:`eligible`, in plan
         order, so a demonstrated order is never broken and a step whose corridor
         is clear, or that clears another's, goes first) and over a few distinct
@@ -286,10 +312,14 @@ class Refiner:
         spent. When no complete schedule is found, the greedy one says which
         step is blocked and why (``Schedule.blocked``).
         """
-        budget = [self.settings.max_expansions]
-        found = self._search(steps, list(range(len(steps))), dict(positions), line, budget)
-        if found is not None:
-            return Schedule(found)
+        for clearing in (False, True):  # a schedule without clearing moves if there is one
+            if clearing and self.settings.max_clearing <= 0:
+                break
+            budget = [self.settings.max_expansions]
+            pending = list(range(len(steps)))
+            found = self._search(steps, pending, dict(positions), line, budget, clearing)
+            if found is not None:
+                return Schedule(found)
         return self._greedy(steps, positions, line)
 
     def _choices(
@@ -346,11 +376,13 @@ class Refiner:
         pos: dict[str, tuple[float, float]],
         line: LineLike,
         budget: list[int],
+        slides: bool = True,
     ) -> tuple[ScheduledMove, ...] | None:
         if not pending:
             return ()
         free = [pending[k] for k in eligible([steps[j] for j in pending])]
-        for i, clearing in [(i, False) for i in free] + [(i, True) for i in free]:
+        tries = [(i, False) for i in free] + ([(i, True) for i in free] if slides else [])
+        for i, clearing in tries:
             for move in self._choices(steps, pending, i, pos, line, clearing):
                 budget[0] -= 1
                 if budget[0] < 0:
@@ -358,7 +390,9 @@ class Refiner:
                 after = dict(pos)
                 for r in (*move.clearing, move.motion):
                     after[r.symbol] = r.destination
-                rest = self._search(steps, [j for j in pending if j != i], after, line, budget)
+                rest = self._search(
+                    steps, [j for j in pending if j != i], after, line, budget, slides
+                )
                 if rest is not None:
                     return (move, *rest)
         return None

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import ActionGoals
 
 FloatArray = NDArray[np.float64]
@@ -104,6 +105,7 @@ class _Candidates:
     symbol: str
     start: FloatArray
     targets: FloatArray
+    commands: FloatArray
     angles: FloatArray
     gaps: FloatArray
     clear: NDArray[np.bool_]
@@ -147,6 +149,40 @@ def eligible(keys: Sequence[StepKey]) -> list[int]:
 
 
 @dataclass(frozen=True)
+class Landing:
+    """Where a cube lands when the hand is commanded to move it: an affine map.
+
+    In the hand frame (rows of :func:`~vsl_sp.execution.refine.hand_frame`:
+    along ``hand_axis``, across it), the cube's actual displacement is
+    ``matrix @ commanded + offset``, where ``commanded`` is the displacement the
+    motion goals are computed for. A cube slides along the hand's face when
+    it is moved obliquely and drifts a little sideways even on a straight
+    move; a robot measures its own (``sim.arm.measure_landing``). The
+    refinement inverts the map: it chooses where the cube should land and
+    commands the motion that lands it there.
+
+    >>> lz = Landing("pull", ((1.0, 0.0), (0.0, 0.5)), (0.0, -0.01))
+    >>> [round(float(v), 6) for v in lz.command(np.array([0.0, 0.02]))]
+    [0.0, 0.06]
+    """
+
+    action: str
+    matrix: tuple[tuple[float, float], tuple[float, float]]
+    offset: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        m = np.asarray(self.matrix, dtype=np.float64)
+        if m.shape != (2, 2) or not np.isfinite(m).all() or abs(np.linalg.det(m)) < 0.2:
+            raise InvalidInputError(f"landing matrix must be a well-conditioned 2x2, got {m}")
+
+    def command(self, landing: FloatArray) -> FloatArray:
+        """Commanded displacements (hand frame, shape (..., 2)) landing the cube at ``landing``."""
+        m = np.asarray(self.matrix, dtype=np.float64)
+        out: FloatArray = (landing - np.asarray(self.offset)) @ np.linalg.inv(m).T
+        return out
+
+
+@dataclass(frozen=True)
 class RefinerSettings:
     """Search ranges of :class:`Refiner`.
 
@@ -170,6 +206,9 @@ class RefinerSettings:
         Distinct clear destinations of one step the schedule search tries.
     max_expansions
         Motions the schedule search places at most before it gives up.
+    landing
+        How the cubes land per action (:class:`Landing`); an action without one
+        lands where it is commanded.
     """
 
     max_angle_deg: float = 25.0
@@ -180,3 +219,8 @@ class RefinerSettings:
     lateral_follow: float = 0.5
     branching: int = 4
     max_expansions: int = 80
+    landing: tuple[Landing, ...] = ()
+
+    def landing_of(self, action: str) -> Landing | None:
+        """The :class:`Landing` of ``action`` (``None``: lands where commanded)."""
+        return next((lz for lz in self.landing if lz.action == action), None)
