@@ -14,7 +14,9 @@ from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import PrimitiveGeometry
 from vsl_sp.execution.refine import (
     CorridorGeometry,
+    Landing,
     Refiner,
+    RefinerSettings,
     StepKey,
     Workspace,
     eligible,
@@ -135,3 +137,20 @@ def test_destinations_and_palms_stay_in_the_workspace() -> None:
         )
     with pytest.raises(InvalidInputError):
         REF.options("pull", "b_missing", pos, LINE)
+
+
+def test_a_landing_map_commands_the_move_that_lands_the_cube_where_chosen() -> None:
+    """A pull that carries the cube 60 % of the sideways travel and drifts it 12 mm to -y:
+    the straight pull is commanded toward +y so the cube still lands straight across."""
+    drift = Landing("pull", ((1.0, 0.0), (0.0, 0.6)), (0.0, -0.012))
+    ref = Refiner(PrimitiveGeometry(), HAND, SPACE, RefinerSettings(landing=(drift,)))
+    r = ref.refine("pull", "b_red", {"b_red": (0.25, -0.18)}, LINE)
+    assert r is not None and r.angle_deg == 0.0
+    assert r.destination == pytest.approx((0.15 - PrimitiveGeometry().zone_depth, -0.18))
+    assert r.approach[1] > 0.05  # commanded obliquely against the drift
+    commanded = r.goals.move_goal[:2] - r.goals.reach_goal[:2]
+    sideways = 0.012 / 0.6  # lands at 0.6 * 20 mm - 12 mm = 0 sideways
+    travel = 0.25 - r.destination[0]
+    assert commanded[1] / abs(commanded[0]) == pytest.approx(sideways / travel, rel=1e-6)
+    with pytest.raises(InvalidInputError):
+        Landing("pull", ((1.0, 0.0), (0.0, 0.0)), (0.0, 0.0))

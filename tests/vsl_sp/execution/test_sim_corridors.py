@@ -28,6 +28,7 @@ from vsl_sp.symbols import TaskGoal, TaskModel, Zone
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
+
 def run(
     objects: Sequence[ObjectSpec], task: TaskModel
 ) -> tuple[ExecutionReport, list[str], dict[str, Any]]:
@@ -118,12 +119,6 @@ def test_three_cubes_in_a_row_behind_each_other() -> None:
     assert actions.index("b_green") < actions.index("b_red") or avoided
 
 
-@pytest.mark.xfail(
-    reason="known gap (issue #8): the clearing slides leave green ~1.5 cm from where the "
-    "refinement predicted, so the push then runs with -16 mm planned clearance and nudges "
-    "green by 16 mm (no zone flip, execution succeeds)",
-    strict=False,
-)
 def test_a_cube_right_behind_the_pushed_one() -> None:
     """The push's reach comes down where green stands: green is slid aside first (or the
     push comes in diagonally), and green ends where it was moved to, near."""

@@ -39,9 +39,17 @@ def test_the_robots_own_trials_give_table3() -> None:
     assert sorted(models) == ["pull", "push"]
     pull, push = models["pull"], models["push"]
     assert (pull.pre_pos, pull.pre_neg, pull.add, pull.delete) == (
-        frozenset({FAR_B}), frozenset(), frozenset(), frozenset({FAR_B}))
+        frozenset({FAR_B}),
+        frozenset(),
+        frozenset(),
+        frozenset({FAR_B}),
+    )
     assert (push.pre_pos, push.pre_neg, push.add, push.delete) == (
-        frozenset(), frozenset({FAR_B}), frozenset({FAR_B}), frozenset())
+        frozenset(),
+        frozenset({FAR_B}),
+        frozenset({FAR_B}),
+        frozenset(),
+    )
 
 
 class _Frozen(SimRobot):

@@ -18,8 +18,12 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 
 def test_eye_camera_plan_and_execution() -> None:
-    pull = Demonstration.build([Operation("pull", "b_o", "orange", Zone.FAR, Zone.NEAR)],
-                               {"b_o": Zone.FAR}, {"b_o": Zone.NEAR}, {"b_o": "orange"})
+    pull = Demonstration.build(
+        [Operation("pull", "b_o", "orange", Zone.FAR, Zone.NEAR)],
+        {"b_o": Zone.FAR},
+        {"b_o": Zone.NEAR},
+        {"b_o": "orange"},
+    )
     models = learn_action_models([pull])
     task = TaskModel("keep-all-near", TaskGoal(all_objects=Zone.NEAR))
     scene = SceneSpec(
@@ -32,9 +36,15 @@ def test_eye_camera_plan_and_execution() -> None:
         images.append(image)
 
     with Simulator(scene) as sim:
-        executor = PlanExecutor(SimRobot(sim), taught_library(), models,
-                                settings=ExecutorSettings(camera="eye"), on_observation=seen)
+        executor = PlanExecutor(
+            SimRobot(sim),
+            taught_library(),
+            models,
+            settings=ExecutorSettings(camera="eye"),
+            on_observation=seen,
+        )
         view = executor.look()
+
         # what the executor looked at is the eye camera's image, not the overhead one
         def gap(a: NDArray[np.uint8], b: NDArray[np.uint8]) -> float:
             return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())

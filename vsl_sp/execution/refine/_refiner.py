@@ -131,13 +131,15 @@ class Refiner:
         targets, commands, angles = targets[keep], commands[keep], angles[keep]
         palms, cost = palms[keep], cost[keep]
         start = np.broadcast_to(c, targets.shape)
-        along = ((commands - c) @ n)[:, None] * n
-        lagging = c + along + s.lateral_follow * (commands - c - along)
+        if s.landing_of(action) is None:  # the cube lags somewhere between
+            along = ((targets - c) @ n)[:, None] * n
+            other = c + along + s.lateral_follow * (targets - c - along)
+        else:  # it lands at the target, or follows the hand further
+            other = commands
         cube_path = np.concatenate(
             [
                 polyline(np.stack([start, targets], axis=1)),
-                polyline(np.stack([start, commands], axis=1)),
-                polyline(np.stack([start, lagging], axis=1)),
+                polyline(np.stack([start, other], axis=1)),
             ],
             axis=1,
         )

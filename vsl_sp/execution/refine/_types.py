@@ -201,7 +201,8 @@ class RefinerSettings:
         Share of a diagonal move's sideways travel the cube is sure to follow: a
         cube slides along the hand's face when pushed obliquely, so its corridor
         spans from the planned path to the one with only this share of the
-        sideways travel (measured in the simulator at 20-35 degrees: 55-95 %).
+        sideways travel (measured in the simulator at 20-35 degrees: 55-95 %);
+        used for the actions without a ``landing`` map.
     branching
         Distinct clear destinations of one step the schedule search tries.
     max_expansions
