@@ -67,9 +67,10 @@ def measure_landing(
 ) -> tuple[Landing, ...]:
     """The landing map of push, pull (and slide, when learned) under ``library``'s motions.
 
-    ``repeats`` moves per angle (push and pull) or per direction (slide,
-    ``2 * len(ANGLES_DEG)`` each way... see module docstring), cube positions
-    drawn from ``seed``.
+    ``repeats`` moves per angle of :data:`ANGLES_DEG` (push and pull), and
+    ``repeats * len(ANGLES_DEG) // 2 + 1`` slides of :data:`SLIDE_M` each way;
+    cube positions drawn from ``seed``. Each move is commanded without a
+    landing map, the ground truth says where the cube went.
     """
     rng = np.random.default_rng(seed)
     actions = ["push", "pull"] + (["slide"] if library.can_slide else [])
