@@ -18,6 +18,7 @@ from services.db import ALL_TABLES, Base, make_engine, make_session_factory, upg
 from services.db.migrate import MIGRATIONS_DIR, downgrade
 from services.deps import DbSession
 from services.settings import Settings
+from vsl_sp.errors import NotFoundError
 
 
 def _assert_schema_matches_models(url: str) -> None:
@@ -72,7 +73,7 @@ def test_request_writes_are_one_transaction(make: Callable[..., Settings]) -> No
     @app.post("/_test/fail-after-write")
     def _fail(db: DbSession) -> None:
         store.create_task(db, "half-written")
-        raise store.NotFoundError("deliberately failing after a write")
+        raise NotFoundError("deliberately failing after a write")
 
     with TestClient(app) as c:
         r = c.post("/_test/fail-after-write")

@@ -1,20 +1,14 @@
-"""Repositories: the only code that talks to the ORM (routers stay thin).
-
-Every function takes the request's session and neither commits nor rolls
-back: the request dependency owns the transaction (see :mod:`services.deps`).
-Lookups of unknown ids raise :class:`vsl_sp.errors.NotFoundError`.
-"""
+"""Tasks, their demonstrations, the learned domain and the exploration trials."""
 
 from __future__ import annotations
 
-import re
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
-from typing import Any, TypeVar
+from typing import Any
 
-from sqlalchemy import func, select, text, update
+from sqlalchemy import func, select, text
 from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session, selectinload
 
@@ -27,85 +21,15 @@ from services.codec import (
     task_model_to_json,
 )
 from services.db.models import (
-    ALL_TABLES,
     DOMAIN_ROW_ID,
-    Base,
     DemonstrationRow,
     DomainRow,
-    ExecutionRow,
     ExplorationTrialRow,
-    PlanRow,
-    SceneRow,
-    SkillRow,
     TaskRow,
-    utcnow,
 )
 from services.errors import BusyError
-from vsl_sp.errors import InvalidInputError, NotFoundError
+from services.store._rows import _get, _insert, _not_found, is_id
 from vsl_sp.symbols import ActionModel, Demonstration, TaskModel
-
-RowT = TypeVar("RowT", bound=Base)
-
-
-#: Every generated id (:func:`services.db.models.new_id`): 32 lowercase hex digits.
-_ID_RE = re.compile(r"[0-9a-f]{32}")
-
-
-def is_id(key: str) -> bool:
-    """Whether ``key`` has the form of a generated id (anything else is never stored)."""
-    return _ID_RE.fullmatch(key) is not None
-
-
-def _not_found(what: str, key: str) -> NotFoundError:
-    return NotFoundError(f"no {what} with id {key[:64]!r}", details={"resource": what})
-
-
-def _get(db: Session, cls: type[RowT], key: str, what: str) -> RowT:
-    if not is_id(key):  # never query with it (PostgreSQL refuses NUL characters: a 500)
-        raise _not_found(what, key)
-    row = db.get(cls, key)
-    if row is None:
-        raise _not_found(what, key)
-    return row
-
-
-def _insert(db: Session, row: RowT) -> RowT:
-    """Add ``row`` and flush it (its defaults, e.g. its id, are then set)."""
-    db.add(row)
-    db.flush()
-    return row
-
-
-# -------------------------------------------------------------------------- scenes
-def add_scene(
-    db: Session, scene_id: str, seed: int, spec: dict[str, Any], state: dict[str, Any]
-) -> SceneRow:
-    """Store a new scene's spec and initial ground-truth state."""
-    return _insert(db, SceneRow(id=scene_id, seed=seed, spec=spec, state=state))
-
-
-def get_scene(db: Session, scene_id: str) -> SceneRow:
-    """The scene ``scene_id``."""
-    return _get(db, SceneRow, scene_id, "scene")
-
-
-def set_scene_state_if(
-    db: Session, scene_id: str, expected_version: int, state: dict[str, Any]
-) -> bool:
-    """Store ``state`` as the next version if the scene is still at ``expected_version``.
-
-    A compare-and-set in one ``UPDATE`` (the database decides, across
-    workers and replicas); ``False`` if another change was stored first, and
-    then nothing is written. ``state["version"]`` is set to the new version.
-    """
-    state = {**state, "version": expected_version + 1}
-    result = db.execute(
-        update(SceneRow)
-        .where(SceneRow.id == scene_id, SceneRow.version == expected_version)
-        .values(state=state, version=expected_version + 1, updated_at=utcnow())
-        .execution_options(synchronize_session=False)
-    )
-    return bool(getattr(result, "rowcount", 0) == 1)
 
 
 # --------------------------------------------------------------------------- tasks
@@ -158,7 +82,9 @@ def demonstrations(db: Session, task_id: str | None = None) -> list[StoredDemons
     once per process and reused (a read of the id column tells what exists).
     """
     query = select(
-        DemonstrationRow.id, DemonstrationRow.task_id, DemonstrationRow.index,
+        DemonstrationRow.id,
+        DemonstrationRow.task_id,
+        DemonstrationRow.index,
         DemonstrationRow.source,
     )
     if task_id is not None:
@@ -379,8 +305,14 @@ def set_domain(
     row = db.get(DomainRow, DOMAIN_ROW_ID)
     if row is None:
         db.add(
-            DomainRow(id=DOMAIN_ROW_ID, version=version, n_operations=n_operations,
-                      actions=actions, support=support, operations=counts)
+            DomainRow(
+                id=DOMAIN_ROW_ID,
+                version=version,
+                n_operations=n_operations,
+                actions=actions,
+                support=support,
+                operations=counts,
+            )
         )
     else:
         row.version, row.n_operations, row.actions = version, n_operations, actions
@@ -395,8 +327,9 @@ def get_domain(db: Session) -> StoredDomain:
         return StoredDomain({}, 0, 0)
     models = [action_model_from_json(a) for a in row.actions]
     operations = tuple(sorted((str(k), int(v)) for k, v in (row.operations or {}).items()))
-    return StoredDomain({m.name: m for m in models}, row.n_operations, row.version,
-                        row.support or {}, operations)
+    return StoredDomain(
+        {m.name: m for m in models}, row.n_operations, row.version, row.support or {}, operations
+    )
 
 
 def task_learned(db: Session, task_id: str) -> tuple[int, datetime | None]:
@@ -409,108 +342,12 @@ def task_learned(db: Session, task_id: str) -> tuple[int, datetime | None]:
     return int(count or 0), newest
 
 
-# -------------------------------------------------------------------------- skills
-def upsert_skill(
-    db: Session, name: str, source: str, n_demos: int, rmse_m: float, dmp: dict[str, Any]
-) -> SkillRow:
-    """Create or replace the skill ``name`` (no NUL characters: InvalidInputError)."""
-    if "\x00" in name:
-        raise InvalidInputError("a skill name must not contain NUL characters")
-    row = db.get(SkillRow, name)
-    if row is None:
-        row = SkillRow(name=name, source=source, n_demos=n_demos, rmse_m=rmse_m, dmp=dmp)
-        db.add(row)
-    else:
-        row.source, row.n_demos, row.rmse_m, row.dmp = source, n_demos, rmse_m, dmp
-    db.flush()
-    return row
-
-
-def get_skill(db: Session, name: str) -> SkillRow:
-    """The skill ``name``."""
-    row = db.get(SkillRow, name) if "\x00" not in name else None
-    if row is None:
-        raise NotFoundError(f"no skill named {name[:64]!r}", details={"resource": "skill"})
-    return row
-
-
-def list_skills(db: Session) -> Sequence[SkillRow]:
-    """Every skill, by name."""
-    return db.scalars(select(SkillRow).order_by(SkillRow.name)).all()
-
-
-# --------------------------------------------------------------------------- plans
-def add_plan(db: Session, **fields: Any) -> PlanRow:
-    """Store a plan (see :class:`services.db.models.PlanRow` for the fields)."""
-    return _insert(db, PlanRow(**fields))
-
-
-def get_plan(db: Session, plan_id: str) -> PlanRow:
-    """The plan ``plan_id``."""
-    return _get(db, PlanRow, plan_id, "plan")
-
-
-# ---------------------------------------------------------------------- executions
-def get_execution(db: Session, execution_id: str) -> ExecutionRow:
-    """The execution ``execution_id``."""
-    return _get(db, ExecutionRow, execution_id, "execution")
-
-
 def get_demonstration(db: Session, task_id: str, demonstration_id: str) -> DemonstrationRow:
     """The demonstration ``demonstration_id`` of task ``task_id`` (404 for another task's)."""
     row = _get(db, DemonstrationRow, demonstration_id, "demonstration")
     if row.task_id != task_id:
         raise _not_found("demonstration", demonstration_id)
     return row
-
-
-# ---------------------------------------------------------------------------- lists
-#: Largest page of a list endpoint.
-MAX_PAGE = 100
-
-
-def _page(
-    db: Session, cls: type[RowT], offset: int, limit: int, *where: Any
-) -> tuple[Sequence[RowT], int]:
-    """Rows of ``cls`` newest first, ``limit`` from ``offset``, and how many there are."""
-    created = cls.created_at  # type: ignore[attr-defined]
-    query = select(cls).where(*where).order_by(created.desc(), cls.id)  # type: ignore[attr-defined]
-    total = int(db.scalar(select(func.count()).select_from(cls).where(*where)) or 0)
-    return db.scalars(query.offset(offset).limit(min(limit, MAX_PAGE))).all(), total
-
-
-def list_scenes(db: Session, offset: int, limit: int) -> tuple[Sequence[SceneRow], int]:
-    """One page of scenes, newest first, and the number of scenes."""
-    return _page(db, SceneRow, offset, limit)
-
-
-def list_plans(
-    db: Session, offset: int, limit: int, task_id: str | None = None
-) -> tuple[Sequence[PlanRow], int]:
-    """One page of plans (of one task if given), newest first, and how many there are."""
-    if task_id is not None and not is_id(task_id):
-        return [], 0  # never query with it (see _get)
-    where = [] if task_id is None else [PlanRow.task_id == task_id]
-    return _page(db, PlanRow, offset, limit, *where)
-
-
-def list_executions(
-    db: Session, offset: int, limit: int, plan_id: str | None = None
-) -> tuple[Sequence[ExecutionRow], int]:
-    """One page of executions (of one plan if given), newest first, and how many there are."""
-    if plan_id is not None and not is_id(plan_id):
-        return [], 0
-    where = [] if plan_id is None else [ExecutionRow.plan_id == plan_id]
-    return _page(db, ExecutionRow, offset, limit, *where)
-
-
-# --------------------------------------------------------------------------- admin
-def row_counts(db: Session) -> dict[str, int]:
-    """Number of rows in every table (tests assert a failed request stored nothing)."""
-    out: dict[str, int] = {}
-    for table in ALL_TABLES:
-        out[table] = int(db.scalar(select(func.count()).select_from(text(table))) or 0)
-    return out
 
 
 # --------------------------------------------------------------------- exploration
