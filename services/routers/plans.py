@@ -12,7 +12,7 @@ from services.codec import iso_utc
 from services.db.models import PlanRow
 from services.deps import DbSession, PlannersDep, ScenesDep, SettingsDep, WriteAccess
 from services.schemas.common import error_responses
-from services.schemas.plans import PlanCreate, PlanOut
+from services.schemas.plans import PlanCreate, PlanOut, PlanStateOut, PlanStepOut
 from services.sp import plan_task
 
 router = APIRouter(tags=["plans"])
@@ -33,9 +33,9 @@ def plan_out(row: PlanRow) -> PlanOut:
         use_order=row.use_order,
         order_encoding=extra.get("order_encoding", "constraints"),
         camera=extra.get("camera", "overhead"),
-        actions=row.actions,
+        actions=[PlanStepOut.model_validate(a) for a in row.actions],
         valid=row.valid,
-        state=row.state,
+        state=PlanStateOut.model_validate(row.state),
         goal=extra.get("goal", []),
         constraints=extra.get("constraints", []),
         notes=extra.get("notes", []),

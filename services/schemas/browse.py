@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from pydantic import BaseModel, ConfigDict, Field
 
 _ID = "3f2a9c0e4b1d4e6f8a7b6c5d4e3f2a1b"
@@ -100,6 +98,56 @@ class PaletteOut(BaseModel):
     cameras: list[str]
 
 
+class EvidenceOut(BaseModel):
+    """A stored demonstration that supports a learned fact."""
+
+    demonstration_id: str
+    index: int = Field(description="0-based position of the demonstration in its task.")
+
+
+class GoalEvidenceOut(EvidenceOut):
+    """A demonstration whose final scene satisfies the goal, with its final zones."""
+
+    final: dict[str, str] = Field(description="Colour -> final zone (first cube of a colour).")
+
+
+class ColorGoalOut(BaseModel):
+    """One colour's part of a per-colour goal."""
+
+    color: str
+    zone: str
+    pddl: str
+    evidence: list[EvidenceOut]
+
+
+class GoalExplanationOut(BaseModel):
+    """The learned goal in words and PDDL, with the demonstrations that support it."""
+
+    words: str
+    pddl: list[str]
+    by_color: list[ColorGoalOut]
+    evidence: list[GoalEvidenceOut]
+
+
+class OrderStepExplanationOut(BaseModel):
+    """One step of the learned order, grounded, with its supporting demonstrations."""
+
+    position: int = Field(description="1-based position in the order.")
+    color: str
+    zone: str
+    object: str = Field(description="The object symbol the step is grounded on.")
+    evidence: list[EvidenceOut]
+
+
+class OrderExplanationOut(BaseModel):
+    """The learned order in words and as PDDL trajectory constraints."""
+
+    words: str
+    steps: list[OrderStepExplanationOut]
+    pddl: list[str]
+    note: str
+
+
 class TaskExplanation(BaseModel):
     """``GET /tasks/{id}/explanation``: the learned goal and order in words, PDDL, evidence."""
 
@@ -129,8 +177,8 @@ class TaskExplanation(BaseModel):
 
     name: str
     n_demonstrations: int
-    goal: dict[str, Any]
-    order: dict[str, Any]
+    goal: GoalExplanationOut
+    order: OrderExplanationOut
 
 
 class SkillFigure(BaseModel):

@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from services.schemas.tasks import ObjectViewOut
 from vsl_sp.perception.camera import CameraName
 
 _PLAN_EXAMPLE: dict[str, Any] = {
@@ -69,6 +70,29 @@ class PlanCreate(BaseModel):
         return self
 
 
+class PlanStepOut(BaseModel):
+    """One step of a plan: a learned action on an object."""
+
+    name: str = Field(description="The action, e.g. 'pull'.")
+    objects: list[str] = Field(description="Its arguments, e.g. ['b_orange'].")
+
+
+class PerceivedObjectOut(ObjectViewOut):
+    """One object of the perceived scene, with the symbol the plan names it by."""
+
+    object: str
+
+
+class PlanStateOut(BaseModel):
+    """The state the plan starts from, as perceived."""
+
+    zones: dict[str, str] = Field(description="Object symbol -> 'far' or 'near'.")
+    colors: dict[str, str | None] = Field(description="Object symbol -> colour.")
+    objects: list[PerceivedObjectOut] = Field(
+        default=[], description="What perception saw (plans stored before it was kept: empty)."
+    )
+
+
 class PlanOut(BaseModel):
     """A validated plan."""
 
@@ -80,11 +104,14 @@ class PlanOut(BaseModel):
     planner: str
     use_order: bool
     order_encoding: str = "constraints"
-    camera: str = Field(default="overhead", description="The camera the state was perceived "
-                        "with; executions perceive with it unless they say otherwise.")
-    actions: list[dict[str, Any]] = Field(description="The primitive steps the robot executes.")
+    camera: str = Field(
+        default="overhead",
+        description="The camera the state was perceived "
+        "with; executions perceive with it unless they say otherwise.",
+    )
+    actions: list[PlanStepOut] = Field(description="The primitive steps the robot executes.")
     valid: bool
-    state: dict[str, Any] = Field(description="The perceived initial state.")
+    state: PlanStateOut = Field(description="The perceived initial state.")
     goal: list[str]
     constraints: list[str]
     notes: list[str]
