@@ -384,12 +384,14 @@ def _judge_seed(seed: int) -> list[tuple[int, str, str, list[str], str | None, s
 
 def appearance_accuracy(
     n_pairs: int, seed: int, jobs: int = 1
-) -> tuple[dict[str, AppearanceTally], dict[str, list[int]], int]:
+) -> tuple[dict[str, AppearanceTally], dict[str, list[int]], int, list[dict[str, Any]]]:
     """Judge ``n_pairs`` appearance-randomized pairs (seeds from ``seed`` on, in
     ``jobs`` processes); tallies by condition, up to 60 seeds per camera (for
-    timing) and the number of seeds without a case."""
+    timing), the number of seeds without a case and every pair not right
+    (seed, camera, outcome, conditions, why)."""
     import multiprocessing
 
+    failures: list[dict[str, Any]] = []
     tallies: dict[str, AppearanceTally] = {}
     timing: dict[str, list[int]] = {c: [] for c in CAMERAS}
     skipped = 0
@@ -409,6 +411,10 @@ def appearance_accuracy(
                     break
                 done += 1
                 s, camera, outcome, keys, why, code = res
+                if outcome != "right":
+                    failures.append(
+                        {"seed": s, "camera": camera, "outcome": outcome, "keys": keys, "why": why}
+                    )
                 for k in keys:
                     t = tallies.setdefault(k, AppearanceTally())
                     t.pairs += 1
@@ -424,7 +430,7 @@ def appearance_accuracy(
                     timing[camera].append(s)
                 if done % 100 == 0:
                     print(f"  {done}/{n_pairs} pairs", file=sys.stderr)
-    return tallies, timing, skipped
+    return tallies, timing, skipped, failures
 
 
 def appearance_speed(seeds: dict[str, list[int]], runs: int) -> dict[str, float]:
@@ -463,9 +469,11 @@ def appearance_speed(seeds: dict[str, list[int]], runs: int) -> dict[str, float]
 def appearance_main(args: argparse.Namespace) -> int:
     """``--appearance random``: accuracy by condition and speed on the test set."""
     t_start = time.perf_counter()
-    tallies, seeds, skipped = appearance_accuracy(max(1, args.pairs), args.seed, args.jobs)
+    tallies, seeds, skipped, failures = appearance_accuracy(
+        max(1, args.pairs), args.seed, args.jobs
+    )
     load_before = os.getloadavg()
-    times = appearance_speed(seeds, max(1, args.runs))
+    times = appearance_speed(seeds, args.runs) if args.runs > 0 else {}
     load_after = os.getloadavg()
     wall = time.perf_counter() - t_start
     print(
@@ -502,9 +510,8 @@ def appearance_main(args: argparse.Namespace) -> int:
         + "/".join(f"{x:.2f}" for x in load_after)
         + f" on {os.cpu_count()} CPUs"
     )
-    for k in ("all",):
-        for e in tallies[k].examples:
-            print(f"  not right: {e}")
+    for f in failures:
+        print(f"  {f['outcome']}: {f['why']}")
     print(f"wall time {wall:.0f} s")
     if args.json:
         payload = {
@@ -513,6 +520,7 @@ def appearance_main(args: argparse.Namespace) -> int:
             "runs": args.runs,
             "skipped_seeds": skipped,
             "accuracy": {k: t.as_dict() for k, t in tallies.items()},
+            "not_right": failures,
             **{k: round(v, 4) for k, v in times.items()},
             "load_before": load_before,
             "load_after": load_after,

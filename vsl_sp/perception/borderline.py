@@ -18,10 +18,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vsl_sp.errors import AmbiguousBorderlineError, NoBorderlineError
+from vsl_sp.perception.camera import CameraModel, builtin_table_polygon
 from vsl_sp.perception.frame import Frame, make_frame
 from vsl_sp.perception.image import Image
 from vsl_sp.perception.linescore import AMBIGUITY_MARGIN, CONFIDENCE_MIN, LineScore, score_line
-from vsl_sp.perception.table import table_region
+from vsl_sp.perception.table import polygon_mask, table_region
 from vsl_sp.perception.types import Borderline
 
 DARK_FRACTION = 0.45
@@ -160,6 +161,8 @@ class _Fit:
     thickness: float
     coverage: float
     crisp: float
+    pixels: NDArray[np.int64]
+    """Linear indices (``v * w + u``) of the stripe's dark pixels, sorted."""
 
 
 def _refine(mask: NDArray[np.uint8], seed: tuple[float, float]) -> _Fit | None:
@@ -219,15 +222,31 @@ def _refine(mask: NDArray[np.uint8], seed: tuple[float, float]) -> _Fit | None:
     coverage = float(np.count_nonzero(cov_counts >= max(1.0, 0.5 * thickness))) / ncov
     wide = np.abs(s) < band
     crisp = float(inl.sum()) / max(1.0, float(wide.sum()))
-    return _Fit(p0, d, thickness, coverage, crisp)
+    own = pts[inl].astype(np.int64)
+    pixels = np.unique(own[:, 1] * w + own[:, 0])
+    return _Fit(p0, d, thickness, coverage, crisp, pixels)
+
+
+SAME_BAND_OVERLAP = 0.5
+"""Two candidates whose stripe pixels are at least this much (of the smaller set)
+the same pixels are one band found twice."""
 
 
 def _same_line(a: _Fit, b: _Fit) -> bool:
-    """Two fits of one stripe: nearly parallel and through each other's band."""
+    """Two fits of one stripe: nearly parallel and through each other's band, or
+    mostly made of the same dark pixels (one wide band seen in perspective is a
+    trapezoid, and a fit to either half of it can lean several degrees off the
+    other)."""
     cos = abs(float(a.direction @ b.direction))
     n = np.array([-a.direction[1], a.direction[0]])
     dist = abs(float((b.point - a.point) @ n))
-    return cos > np.cos(np.radians(3.0)) and dist < max(a.thickness, b.thickness) + 3.0
+    if cos > np.cos(np.radians(3.0)) and dist < max(a.thickness, b.thickness) + 3.0:
+        return True
+    smaller = min(a.pixels.size, b.pixels.size)
+    if smaller == 0:
+        return False
+    shared = np.intersect1d(a.pixels, b.pixels, assume_unique=True).size
+    return shared >= SAME_BAND_OVERLAP * smaller
 
 
 def _to_borderline(frame: Frame, fit: _Fit, confidence: float) -> Borderline:
@@ -255,19 +274,33 @@ def _to_borderline(frame: Frame, fit: _Fit, confidence: float) -> Borderline:
     )
 
 
+def search_region(frame: Frame, camera: CameraModel | None = None) -> NDArray[np.uint8]:
+    """Where the borderline is searched for: the table region
+    (:func:`~vsl_sp.perception.table.table_region`), inside the table's projected
+    polygon when ``camera`` is a built-in camera whose table is known
+    (:func:`~vsl_sp.perception.camera.builtin_table_polygon`)."""
+    poly = builtin_table_polygon(camera)
+    if camera is None or poly is None:
+        return table_region(frame)
+    return table_region(frame, within=polygon_mask(frame, camera, poly))
+
+
 def borderline_candidates(
-    frame: Frame, *, dark_fraction: float = DARK_FRACTION
+    frame: Frame,
+    *,
+    dark_fraction: float = DARK_FRACTION,
+    camera: CameraModel | None = None,
 ) -> list[tuple[Borderline, LineScore]]:
     """Every distinct candidate line with its scores, best first.
 
     The dark pixels searched are those inside the table region
-    (:func:`~vsl_sp.perception.table.table_region`, shrunk by a pixel); each
+    (:func:`search_region`, shrunk by a pixel); each
     Hough candidate is refined (least squares on its stripe) and scored
     (:func:`~vsl_sp.perception.linescore.score_line`); the confidence of each
     returned :class:`Borderline` is its score.
     """
     mask = dark_mask(frame, dark_fraction=dark_fraction)
-    region = table_region(frame)
+    region = search_region(frame, camera)
     search = np.asarray(cv2.bitwise_and(mask, cv2.erode(region, _KERNEL3)), dtype=np.uint8)
     W, H = frame.size
     fits: list[tuple[_Fit, LineScore]] = []
@@ -308,8 +341,10 @@ def detect_borderline_frame(
     min_coverage: float = MIN_COVERAGE,
     confidence_min: float = CONFIDENCE_MIN,
     ambiguity_margin: float = AMBIGUITY_MARGIN,
+    camera: CameraModel | None = None,
 ) -> Borderline:
-    """:func:`detect_borderline` on a prepared :class:`Frame`."""
+    """:func:`detect_borderline` on a prepared :class:`Frame` (``camera``: see
+    :func:`search_region`)."""
     mask = dark_mask(frame, dark_fraction=dark_fraction)
     h, w = mask.shape
     count = int(cv2.countNonZero(mask))
@@ -319,7 +354,7 @@ def detect_borderline_frame(
             f"{dark_fraction:.0%} of the table brightness",
             details={"dark_pixels": count * frame.scale**2},
         )
-    cands = borderline_candidates(frame, dark_fraction=dark_fraction)
+    cands = borderline_candidates(frame, dark_fraction=dark_fraction, camera=camera)
     if not cands:
         raise NoBorderlineError(
             "no borderline: the dark pixels do not form a straight line across the table"
@@ -442,10 +477,12 @@ __all__ = [
     "DARK_FRACTION",
     "MAX_CANDIDATES",
     "MIN_COVERAGE",
+    "SAME_BAND_OVERLAP",
     "borderline_candidates",
     "dark_mask",
     "detect_borderline",
     "detect_borderline_frame",
     "line_in_rect",
     "same_borderline",
+    "search_region",
 ]
