@@ -219,10 +219,59 @@ def builtin_camera(name: str) -> CameraModel:
     return _read_builtin(name)
 
 
+BUILTIN_POSE_TOLERANCE = 1e-6
+"""A camera model within this of a built-in one (position in metres, rotation
+entries, field of view in degrees) is that built-in camera."""
+
+
+def is_builtin_pose(camera: CameraModel) -> bool:
+    """Whether ``camera`` is one of the built-in cameras, as shipped (same name,
+    image size, field of view and pose within :data:`BUILTIN_POSE_TOLERANCE`)."""
+    if camera.name not in BUILTIN_CAMERAS:
+        return False
+    ref = _read_builtin(camera.name)
+    tol = BUILTIN_POSE_TOLERANCE
+    return (
+        (camera.width, camera.height) == (ref.width, ref.height)
+        and abs(camera.fovy_deg - ref.fovy_deg) <= tol
+        and abs(camera.table_z - ref.table_z) <= tol
+        and bool(np.allclose(camera.pos, ref.pos, rtol=0.0, atol=tol))
+        and bool(np.allclose(camera.xmat, ref.xmat, rtol=0.0, atol=tol))
+    )
+
+
+def builtin_table_polygon(camera: CameraModel | None) -> NDArray[np.float64] | None:
+    """The simulated world's table top (world ``(x, y)`` corners, shape (4, 2),
+    metres, at ``camera.table_z``) when ``camera`` is a built-in camera, else ``None``.
+
+    Shipped as ``vsl_sp/perception/cameras/table.json`` (the ``table_top`` geom of
+    ``sim/scene.xml``; a ``sim`` test checks they agree).
+    """
+    if camera is None or not is_builtin_pose(camera):
+        return None
+    return _read_table_polygon()
+
+
+@cache
+def _read_table_polygon() -> NDArray[np.float64]:
+    text = resources.files("vsl_sp.perception").joinpath("cameras", "table.json").read_text()
+    poly = np.asarray(json.loads(text)["polygon_xy"], dtype=np.float64)
+    poly.flags.writeable = False
+    return poly
+
+
 @cache
 def _read_builtin(name: str) -> CameraModel:
     text = resources.files("vsl_sp.perception").joinpath("cameras", f"{name}.json").read_text()
     return CameraModel.from_dict(json.loads(text))
 
 
-__all__ = ["BUILTIN_CAMERAS", "CameraModel", "CameraName", "builtin_camera"]
+__all__ = [
+    "BUILTIN_CAMERAS",
+    "BUILTIN_POSE_TOLERANCE",
+    "CameraModel",
+    "CameraName",
+    "builtin_camera",
+    "builtin_table_polygon",
+    "is_builtin_pose",
+]

@@ -94,13 +94,14 @@ def _config(
     return cfg
 
 
-def _detect(frame: Frame, cfg: PerceptionConfig) -> Borderline:
+def _detect(frame: Frame, cfg: PerceptionConfig, camera: CameraModel | None) -> Borderline:
     return _borderline.detect_borderline_frame(
         frame,
         dark_fraction=cfg.dark_fraction,
         min_coverage=cfg.min_coverage,
         confidence_min=cfg.confidence_min,
         ambiguity_margin=cfg.ambiguity_margin,
+        camera=camera,
     )
 
 
@@ -119,10 +120,10 @@ def _analyse(
         check_camera_matches(camera, frame.image)
     if line is None:
         if cache is None:
-            line = _detect(frame, cfg)
+            line = _detect(frame, cfg, camera)
         else:
             line = cache.get(
-                frame, camera, lambda f: _detect(f, cfg), dark_fraction=cfg.dark_fraction
+                frame, camera, lambda f: _detect(f, cfg, camera), dark_fraction=cfg.dark_fraction
             )
     det = _objects.find_objects_frame(
         frame,
