@@ -13,6 +13,7 @@ Objects must be clearly coloured; grey, white or black objects are not detected
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import cv2
@@ -70,11 +71,36 @@ HUE_BINS = 16
 _VALUE_FEATURE = HUE_BINS + 1
 """Index in :func:`blob_features` of the mean value relative to the table's."""
 
-MIN_SPLIT_HUE_GAP_DEG = 12.0
+MIN_SPLIT_HUE_GAP_DEG = 9.0
 """A region is split by hue class only between classes whose pixels' median hues
 (within the region) are at least this far apart: one cube whose hue lies near
 the boundary of two palette windows has pixels on both sides but a single hue
-mode, and stays whole. Neighbouring palette hues are 26 degrees or more apart."""
+mode, and stays whole. Neighbouring palette hues are 26 degrees or more apart
+(orange and yellow), and cubes 8 degrees off them towards each other are 10
+degrees apart; classes mostly unclipped are placed by their unclipped pixels
+(:data:`RELIABLE_CLASS_FRACTION`), so a clipped face's false hue does not split
+its cube."""
+
+RELIABLE_CLASS_FRACTION = 0.3
+"""A hue class of a region with at least this fraction of its pixels unclipped
+is placed on the hue circle by those (for splitting touching cubes apart)."""
+
+SPLIT_CLASS_FRACTION = 0.06
+"""A hue class takes part in splitting a region when it holds at least this
+fraction of its pixels (and the smallest object's area): what is still visible
+of a cube partly hidden by another, or a small cube touching several big ones,
+is a small share of their joint region."""
+
+CLIP_VALUE = 245
+"""A pixel with a channel at or above this (0-255) is clipped: a lit face brighter
+than the sensor's range loses its brightest channel, and its hue turns towards
+the next primary (a bright orange face reads yellow). Such pixels, and their
+neighbours, do not name a colour."""
+
+MIN_RELIABLE_FRACTION = 0.03
+"""A region is named by its unclipped pixels when they are at least this fraction
+of it and 8 pixels (else by all its pixels): seen from above, a clipped cube
+shows little more than the unclipped rim of its side faces."""
 
 _KERNEL3 = np.ones((3, 3), np.uint8)
 
@@ -101,11 +127,20 @@ def _line_like(width: int, height: int, area: int) -> bool:
     return max(width, height) > 4 * max(1, min(width, height)) or area < 0.3 * width * height
 
 
+Window = tuple[slice, slice]
+"""A rectangle of the analysis image as ``(rows, cols)`` slices."""
+
+ROI_MARGIN_PX = 8
+"""The region of interest of a later image is the motion's bounding box, with every
+earlier object it touches, grown by this (analysis pixels)."""
+
+
 def object_mask(
     frame: Frame,
     *,
     min_saturation: int = MIN_SATURATION,
     min_value_fraction: float = MIN_VALUE_FRACTION,
+    window: Window | None = None,
 ) -> NDArray[np.uint8]:
     """Saturated, not-too-dark pixels, opened with a 3x3 square (analysis resolution).
 
@@ -114,18 +149,24 @@ def object_mask(
     from the table: in hue by more than :data:`TABLE_HUE_MARGIN_DEG`, or in
     saturation by more than :data:`TABLE_SAT_MARGIN`.
 
+    Parameters
+    ----------
+    window
+        Only this rectangle of the frame (the result is its size).
+
     Returns
     -------
     numpy.ndarray
-        Shape (h, w), uint8 in {0, 255}.
+        Shape (h, w) (or the window's), uint8 in {0, 255}.
     """
+    hsv = frame.hsv if window is None else frame.hsv[window]
     vmin = int(min(254, max(1, min_value_fraction * frame.background_value)))
-    mask = cv2.inRange(frame.hsv, (0, min_saturation, vmin), (255, 255, 255))
+    mask = cv2.inRange(hsv, (0, min_saturation, vmin), (255, 255, 255))
     if frame.background_saturation >= LOW_SATURATION:
         strong = int(min(255, frame.background_saturation + TABLE_SAT_MARGIN))
-        richer = cv2.inRange(frame.hsv, (0, strong, vmin), (255, 255, 255))
+        richer = cv2.inRange(hsv, (0, strong, vmin), (255, 255, 255))
         other_hue = cv2.bitwise_not(
-            hue_within(frame.hsv, frame.background_hue_deg, TABLE_HUE_MARGIN_DEG)
+            hue_within(np.ascontiguousarray(hsv), frame.background_hue_deg, TABLE_HUE_MARGIN_DEG)
         )
         mask = cv2.bitwise_and(mask, cv2.bitwise_or(richer, other_hue))
     return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3), dtype=np.uint8)
@@ -207,6 +248,7 @@ def hue_class_groups(
     lut: NDArray[np.uint8],
     classes: list[int],
     min_gap_deg: float = MIN_SPLIT_HUE_GAP_DEG,
+    reliable_hist: NDArray[np.int64] | None = None,
 ) -> list[list[int]]:
     """Group a region's hue classes that belong to one hue mode.
 
@@ -220,6 +262,10 @@ def hue_class_groups(
         The classes to group (each holds a good share of the region's pixels).
     min_gap_deg
         Classes whose pixels' median hues are closer than this are one group.
+    reliable_hist
+        The same counts over the region's unclipped pixels only
+        (:func:`reliable_hue_mask`): a class whose pixels are mostly unclipped
+        (:func:`_enough_reliable`) takes its median from them.
 
     Returns
     -------
@@ -227,7 +273,14 @@ def hue_class_groups(
         Groups of classes (single linkage on the median hues), each sorted, in
         order of their first class.
     """
-    medians = [histogram_median_hue(np.where(lut == k, hist, 0)) for k in classes]
+    medians = []
+    for k in classes:
+        own = np.where(lut == k, hist, 0)
+        if reliable_hist is not None:
+            rel = np.where(lut == k, reliable_hist, 0)
+            if int(rel.sum()) >= RELIABLE_CLASS_FRACTION * int(own.sum()):
+                own = rel
+        medians.append(histogram_median_hue(own))
     group = list(range(len(classes)))
     for i in range(len(classes)):
         for j in range(i + 1, len(classes)):
@@ -238,6 +291,64 @@ def hue_class_groups(
     for k, g in zip(classes, group, strict=True):
         out.setdefault(g, []).append(k)
     return [sorted(v) for v in out.values()]
+
+
+def reliable_hue_mask(frame: Frame, window: Window | None = None) -> NDArray[np.bool_]:
+    """Pixels whose hue is trustworthy: no channel clipped (:data:`CLIP_VALUE`) at the
+    pixel or next to it (analysis resolution, bool; only within ``window`` if
+    given, True elsewhere)."""
+    hsv = frame.hsv if window is None else frame.hsv[window]
+    rgb_max = np.ascontiguousarray(hsv[:, :, 2])  # HSV value is max(R, G, B)
+    _, clipped = cv2.threshold(rgb_max, CLIP_VALUE - 1, 1, cv2.THRESH_BINARY)
+    rel = np.asarray(cv2.dilate(clipped, _KERNEL3) == 0)
+    if window is None:
+        return rel
+    out = np.ones(frame.hsv.shape[:2], dtype=bool)
+    out[window] = rel
+    return out
+
+
+def motion_window(
+    blobs: Sequence[Blob], motion: NDArray[np.uint8], scale: int, margin: int = ROI_MARGIN_PX
+) -> Window | None:
+    """The region of interest of a later image: the motion mask's bounding box,
+    joined with the box of every earlier object it touches, grown by ``margin``
+    (analysis pixels); ``None`` when nothing moved."""
+    pts = cv2.findNonZero(motion)
+    if pts is None:
+        return None
+    x0, y0, w, h = cv2.boundingRect(pts)
+    x1, y1 = x0 + w, y0 + h
+    for b in blobs:
+        u, v, bw, bh = (c // scale for c in b.bbox)
+        if cv2.countNonZero(motion[max(0, v - 1) : v + bh + 1, max(0, u - 1) : u + bw + 1]):
+            x0, y0 = min(x0, u), min(y0, v)
+            x1, y1 = max(x1, u + bw), max(y1, v + bh)
+    hh, ww = motion.shape
+    return (
+        slice(max(0, y0 - margin), min(hh, y1 + margin)),
+        slice(max(0, x0 - margin), min(ww, x1 + margin)),
+    )
+
+
+def naming_hist(
+    region: Region, hue: NDArray[np.uint8], reliable: NDArray[np.bool_]
+) -> NDArray[np.int64]:
+    """Hue histogram (256 codes) that names a region: of its reliable pixels
+    (:func:`reliable_hue_mask`) when there are enough of them
+    (:data:`MIN_RELIABLE_FRACTION`), else of all of them."""
+    sub, (x, y) = region
+    bh, bw = sub.shape
+    hbox = hue[y : y + bh, x : x + bw]
+    rel = sub & reliable[y : y + bh, x : x + bw]
+    if _enough_reliable(int(np.count_nonzero(rel)), int(np.count_nonzero(sub))):
+        return np.bincount(hbox[rel], minlength=256)
+    return np.bincount(hbox[sub], minlength=256)
+
+
+def _enough_reliable(n_reliable: int, n: int) -> bool:
+    """Whether ``n_reliable`` unclipped pixels of a region of ``n`` can name it."""
+    return n_reliable >= max(8.0, MIN_RELIABLE_FRACTION * n)
 
 
 def find_objects_frame(
@@ -274,38 +385,64 @@ def find_objects_frame(
     Detections
         Blobs sorted by colour name then ``u``, and their label image.
     """
-    mask = object_mask(frame, min_saturation=min_saturation, min_value_fraction=min_value_fraction)
     kept: list[Kept] = []
+    window: Window | None = None
+    if unchanged_from is not None and motion is not None:
+        # only where the images differ: everything else is taken over
+        window = motion_window(unchanged_from.blobs, motion, frame.scale)
+    if window is None:
+        mask = object_mask(
+            frame, min_saturation=min_saturation, min_value_fraction=min_value_fraction
+        )
+    else:
+        mask = np.zeros(frame.hsv.shape[:2], np.uint8)
+        mask[window] = object_mask(
+            frame,
+            min_saturation=min_saturation,
+            min_value_fraction=min_value_fraction,
+            window=window,
+        )
     if unchanged_from is not None and motion is not None:
         kept = take_over(unchanged_from.blobs, unchanged_from.labels, motion, mask, frame.scale)
+    oy, ox = (0, 0) if window is None else (window[0].start, window[1].start)
     n, lab, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
-        mask, 8, cv2.CV_32S, cv2.CCL_GRANA
+        mask if window is None else np.ascontiguousarray(mask[window]),
+        8,
+        cv2.CV_32S,
+        cv2.CCL_GRANA,
     )
     min_small = max(4.0, min_area_px / frame.scale**2)
     max_small = MAX_AREA_FRACTION * mask.size  # a coloured table or wall is no object
     max_h, max_w = (MAX_EXTENT_FRACTION * c for c in mask.shape)  # nor a coloured line
     lut = palette.hue_lut()
     hue = frame.hsv[:, :, 0]
+    reliable = reliable_hue_mask(frame, window)
     regions: list[Region] = []
     hists: list[NDArray[np.int64]] = []
     n_classes = len(palette.names) + 1
     for i in range(1, n):
-        x, y, bw, bh, area = (int(c) for c in stats[i])
+        lx, ly, bw, bh, area = (int(c) for c in stats[i])
         if area < min_small or area > max_small:
             continue
         if (bw > max_w or bh > max_h) and _line_like(bw, bh, area):
             continue
-        sub = lab[y : y + bh, x : x + bw] == i
-        hist = np.bincount(hue[y : y + bh, x : x + bw][sub], minlength=256)
+        sub = lab[ly : ly + bh, lx : lx + bw] == i
+        x, y = lx + ox, ly + oy
+        hbox = hue[y : y + bh, x : x + bw]
+        hist = np.bincount(hbox[sub], minlength=256)
         counts = np.bincount(lut, weights=hist, minlength=n_classes)
-        floor = max(min_small, 0.15 * area)
+        floor = max(min_small, SPLIT_CLASS_FRACTION * area)
         major = [k for k in range(1, n_classes) if counts[k] >= floor]
-        groups = hue_class_groups(hist, lut, major) if len(major) > 1 else [major]
+        if len(major) > 1:
+            rel = sub & reliable[y : y + bh, x : x + bw]
+            rhist = np.bincount(hbox[rel], minlength=256)
+            groups = hue_class_groups(hist, lut, major, reliable_hist=rhist)
+        else:
+            groups = [major]
         if len(groups) <= 1:
             regions.append((sub, (x, y)))
             hists.append(hist)
             continue
-        hbox = hue[y : y + bh, x : x + bw]
         cls_box = lut[hbox]
         for ks in groups:
             part = (sub & np.isin(cls_box, ks)).astype(np.uint8)
@@ -318,7 +455,8 @@ def find_objects_frame(
                     piece = plab == j
                     regions.append((piece, (x, y)))
                     hists.append(np.bincount(hbox[piece], minlength=256))
-    medians = [histogram_median_hue(h) for h in hists]
+    names_h = [naming_hist(r, hue, reliable) for r in regions]
+    medians = [histogram_median_hue(h) for h in names_h]
     names = [palette.name_for_hue(m) for m in medians]
     if kept:
         bg = max(1.0, frame.background_value)
@@ -336,7 +474,7 @@ def find_objects_frame(
     )
     if len(merged_regions) != len(regions):
         regions, hists, names = merged_regions, merged_hists, merged_names
-        medians = [histogram_median_hue(h) for h in hists]
+        medians = [histogram_median_hue(naming_hist(r, hue, reliable)) for r in regions]
     val_ch = frame.hsv[:, :, 2]
     found: list[Kept] = []
     for (sub, (x, y)), hue_hist, name, median_hue in zip(
@@ -351,7 +489,7 @@ def find_objects_frame(
         hbox = hue[y : y + bh, x : x + bw]
         for part, part_top in parts:
             phist = np.bincount(hbox[part], minlength=256)
-            pmed = histogram_median_hue(phist)
+            pmed = histogram_median_hue(naming_hist((part, (x, y)), hue, reliable))
             found.append(
                 _blob(part, part_top, (x, y), phist, palette.name_for_hue(pmed), pmed, frame)
             )
@@ -367,13 +505,18 @@ def find_objects_frame(
 
 
 __all__ = [
+    "CLIP_VALUE",
     "HUE_BINS",
     "MAX_AREA_FRACTION",
     "MAX_EXTENT_FRACTION",
     "MIN_AREA_PX",
+    "MIN_RELIABLE_FRACTION",
     "MIN_SATURATION",
     "MIN_SPLIT_HUE_GAP_DEG",
     "MIN_VALUE_FRACTION",
+    "RELIABLE_CLASS_FRACTION",
+    "ROI_MARGIN_PX",
+    "SPLIT_CLASS_FRACTION",
     "TABLE_HUE_MARGIN_DEG",
     "TABLE_SAT_MARGIN",
     "TOP_FACE_FRACTION",
@@ -382,7 +525,10 @@ __all__ = [
     "find_objects_frame",
     "hue_class_groups",
     "merge_fragments",
+    "motion_window",
+    "naming_hist",
     "object_mask",
+    "reliable_hue_mask",
     "split_by_top_faces",
     "top_face",
 ]
