@@ -290,6 +290,85 @@ def execute(
     return result
 
 
+class _LookingRobot:
+    """A :class:`~vsl_sp.execution.robot.Robot` that only looks (the check before queueing).
+
+    It observes the scene the way a plan request does (``sim.observe``: the arm
+    at rest, the cubes settled); any motion is refused.
+    """
+
+    def __init__(self, sim: Any) -> None:
+        self.sim = sim
+
+    @property
+    def control_dt(self) -> float:
+        return float(self.sim.model.opt.timestep)
+
+    def palm_position(self) -> NDArray[np.float64]:
+        raise SkillError("the feasibility check does not move the arm")
+
+    def follow(self, positions: NDArray[np.float64], dt: float) -> TrackingReport:
+        raise SkillError("the feasibility check does not move the arm")
+
+    def go_home(self) -> None:
+        raise SkillError("the feasibility check does not move the arm")
+
+    def rest(self) -> None:
+        return None  # observe() rests the arm (kinematically) when it is not at rest
+
+    def observe(self, camera: str) -> NDArray[np.uint8]:
+        image: NDArray[np.uint8] = self.sim.observe(camera)
+        return image
+
+    def camera_model(self, camera: str) -> CameraModel:
+        model: CameraModel = self.sim.camera_model(camera)
+        return model
+
+
+def check_feasible(
+    live: LiveScene,
+    library: PrimitiveLibrary,
+    domain: Mapping[str, ActionModel],
+    task: TaskModel,
+    steps: Sequence[PlanStep],
+    *,
+    camera: str = "overhead",
+    use_order: bool = True,
+) -> None:
+    """Refuse, before a job is queued, a plan the executor would refuse before any motion.
+
+    The scene (as stored) is perceived with ``camera`` and the library's own
+    check (:meth:`vsl_sp.execution.PlanExecutor.check_feasible`, the
+    refinement's schedule with the corridor footprints of the scene's MJCF)
+    runs on what is seen, exactly as the worker runs it before the first
+    motion; the worker checks again (the scene may change meanwhile). A plan
+    naming objects that are not seen is left to the worker to report.
+
+    Raises
+    ------
+    InfeasibleSceneError
+        ``infeasible_scene``: ``details`` name the cubes, their colours, the step
+        and the reason.
+    """
+    from sim.arm import refiner
+
+    def run(sim: Any) -> None:
+        executor = PlanExecutor(
+            _LookingRobot(sim),
+            library,
+            domain,
+            settings=ExecutorSettings(camera=camera),
+            refiner=refiner(sim.model, library.geometry),
+        )
+        view = executor.look()
+        seen = {o.symbol for o in view.objects}
+        if not {o for s in steps for o in s.objects} <= seen:
+            return
+        executor.check_feasible(steps, view, task.order if use_order else None)
+
+    live.run(run)
+
+
 def zones_json(items: Sequence[tuple[str, Any]]) -> dict[str, str | None]:
     """``(symbol, zone)`` pairs as JSON (``None`` when straddling)."""
     return {s: (None if z is None else str(z)) for s, z in items}

@@ -14,7 +14,18 @@ import uuid
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import JSON, Boolean, DateTime, Float, ForeignKey, Integer, String, Text
+from sqlalchemy import (
+    JSON,
+    Boolean,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    String,
+    Text,
+    text,
+)
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
@@ -166,6 +177,13 @@ class PlanRow(Base):
     """Ground goal, constraints, grounding notes and artifact paths (revision 0002)."""
 
 
+#: The unique partial index that allows one active execution per scene.
+ACTIVE_EXECUTION_INDEX = "uq_executions_active_scene"
+
+#: Its condition: the job statuses that are not finished (``services.jobs.store.ACTIVE``).
+ACTIVE_EXECUTION_WHERE = "status IN ('queued', 'running')"
+
+
 class ExecutionRow(Base):
     """One execution of a plan in a scene, run as a job (revision 0003).
 
@@ -178,6 +196,17 @@ class ExecutionRow(Base):
     """
 
     __tablename__ = "executions"
+    __table_args__ = (
+        # at most one queued or running execution per scene (revision 0007): of two
+        # racing starts, the second insert fails and is answered 409
+        Index(
+            ACTIVE_EXECUTION_INDEX,
+            "scene_id",
+            unique=True,
+            sqlite_where=text(ACTIVE_EXECUTION_WHERE),
+            postgresql_where=text(ACTIVE_EXECUTION_WHERE),
+        ),
+    )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     plan_id: Mapped[str] = mapped_column(ForeignKey("plans.id", ondelete="CASCADE"), index=True)

@@ -19,15 +19,15 @@ from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
 
 from services import store
-from services.codec import iso_utc
+from services.codec import iso_utc, plan_steps_from_json
 from services.db.models import ExecutionEventRow, ExecutionRow
 from services.errors import ConflictError
-from services.execution import primitive_library
+from services.execution import check_feasible, primitive_library
 from services.jobs import store as jobs
 from services.jobs.model import TERMINAL_EVENTS, EventType, JobStatus
 from services.jobs.queue import JobQueue, QueueUnavailableError
 from services.jobs.runner import execution_dir
-from services.scenes import check_camera
+from services.scenes import SceneRegistry, check_camera, live_scene
 from services.schemas.executions import (
     ExecutionCreate,
     ExecutionOut,
@@ -36,6 +36,7 @@ from services.schemas.executions import (
     VideoOut,
 )
 from services.settings import Settings
+from services.vsl import stored_domain
 from vsl_sp.errors import InvalidInputError, NotFoundError
 
 #: How often a waiting request or an event stream looks for news, seconds.
@@ -93,30 +94,46 @@ def is_finished(row: ExecutionRow) -> bool:
 
 # ------------------------------------------------------------------------------ start
 def start_execution(
-    db: Session, queue: JobQueue, plan_id: str, body: ExecutionCreate
+    db: Session, queue: JobQueue, scenes: SceneRegistry, plan_id: str, body: ExecutionCreate
 ) -> ExecutionRow:
     """Check the request, store the queued job, commit, and hand it to the queue.
+
+    The scene as stored is checked first with the executor's own feasibility
+    check (:func:`services.execution.check_feasible`, on this process's live
+    scene): a plan the arm could not carry out is refused before it is queued.
 
     Raises
     ------
     NotFoundError
         Unknown plan or scene.
     ConflictError
-        The primitives are not learned yet, or the scene has an execution queued or running.
+        The primitives are not learned yet, or the scene has an execution queued
+        or running (also when another start on the scene wins a race: the database
+        holds at most one active execution per scene).
+    InfeasibleSceneError
+        ``infeasible_scene`` (422): the refinement finds no way to carry the plan
+        out in the scene (the details name the cubes and the reason).
     QueueUnavailableError
         The queue cannot be reached (nothing is stored).
     """
     plan = store.get_plan(db, plan_id)
-    store.get_scene(db, body.scene_id)
+    scene = store.get_scene(db, body.scene_id)
     # by default the executor perceives with the camera the plan was made from
     camera = check_camera(body.camera or (plan.details or {}).get("camera", "overhead"))
-    primitive_library({r.name: r.dmp for r in store.list_skills(db)})
-    busy = jobs.active_on_scene(db, body.scene_id)
+    library = primitive_library({r.name: r.dmp for r in store.list_skills(db)})
+    busy = jobs.active_on_scene(db, scene.id)
     if busy is not None:
-        raise ConflictError(
-            f"the scene has an execution {busy.status} ({busy.id}); wait for it to end or "
-            f"cancel it (POST /executions/{busy.id}/cancel)",
-            details={"execution_id": busy.id, "status": busy.status},
+        raise jobs.scene_busy(busy)
+    task = store.task_model(store.get_task_row(db, plan.task_id))
+    if task is not None:
+        check_feasible(
+            live_scene(db, scenes, scene.id),
+            library,
+            stored_domain(db).models,
+            task,
+            plan_steps_from_json(plan.actions),
+            camera=camera,
+            use_order=plan.use_order,
         )
     row = jobs.add_job(
         db, plan.id, body.scene_id, camera=camera, record_video=body.record_video

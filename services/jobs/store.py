@@ -15,9 +15,11 @@ from datetime import datetime, timedelta
 from typing import Any
 
 from sqlalchemy import func, select, update
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from services.db.models import ExecutionEventRow, ExecutionRow, utcnow
+from services.errors import ConflictError
 from services.jobs.model import EventType, JobStatus
 
 #: Statuses of a job that is not finished.
@@ -27,7 +29,18 @@ ACTIVE: tuple[str, ...] = (JobStatus.QUEUED.value, JobStatus.RUNNING.value)
 def add_job(
     db: Session, plan_id: str, scene_id: str, *, camera: str, record_video: bool
 ) -> ExecutionRow:
-    """Store a new queued execution and its ``queued`` event (seq 1)."""
+    """Store a new queued execution and its ``queued`` event (seq 1).
+
+    Raises
+    ------
+    ConflictError
+        The scene has an execution queued or running (the database's unique
+        partial index decides, so of two racing starts exactly one is stored;
+        the session is rolled back).
+    """
+    busy = active_on_scene(db, scene_id)
+    if busy is not None:
+        raise scene_busy(busy)
     row = ExecutionRow(
         plan_id=plan_id,
         scene_id=scene_id,
@@ -37,7 +50,12 @@ def add_job(
         progress={},
     )
     db.add(row)
-    db.flush()
+    try:
+        db.flush()
+    except IntegrityError:  # another start inserted first, since the look above
+        db.rollback()
+        busy = active_on_scene(db, scene_id)
+        raise scene_busy(busy) from None
     append_event(db, row.id, EventType.QUEUED, {"plan_id": plan_id, "scene_id": scene_id})
     return row
 
@@ -48,6 +66,17 @@ def active_on_scene(db: Session, scene_id: str) -> ExecutionRow | None:
         ExecutionRow.scene_id == scene_id, ExecutionRow.status.in_(ACTIVE)
     )
     return db.scalars(stmt.limit(1)).first()
+
+
+def scene_busy(busy: ExecutionRow | None) -> ConflictError:
+    """The 409 of a start on a scene that has an execution queued or running (``busy``)."""
+    if busy is None:  # it ended between the failed insert and this look
+        return ConflictError("another execution of the scene was started at the same moment")
+    return ConflictError(
+        f"the scene has an execution {busy.status} ({busy.id}); wait for it to end or "
+        f"cancel it (POST /executions/{busy.id}/cancel)",
+        details={"execution_id": busy.id, "status": busy.status},
+    )
 
 
 def delete_job(db: Session, execution_id: str) -> None:
@@ -203,4 +232,5 @@ __all__ = [
     "heartbeat",
     "lost_jobs",
     "request_cancel",
+    "scene_busy",
 ]

@@ -12,7 +12,14 @@ from fastapi import APIRouter, Depends, Header, Path, Query, Response
 from fastapi.responses import FileResponse, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from services.deps import DbSession, JobsDep, SessionsDep, SettingsDep, WriteAccess
+from services.deps import (
+    DbSession,
+    JobsDep,
+    ScenesDep,
+    SessionsDep,
+    SettingsDep,
+    WriteAccess,
+)
 from services.jobs import service
 from services.schemas.common import error_responses
 from services.schemas.executions import ExecutionCreate, ExecutionOut
@@ -69,6 +76,7 @@ async def create_execution(
     wait: WaitDep,
     sessions: SessionsDep,
     queue: JobsDep,
+    scenes: ScenesDep,
 ) -> ExecutionOut:
     """Queue the execution; a worker runs it step by step with perception in the loop.
 
@@ -82,11 +90,16 @@ async def create_execution(
     execution ends failed with `conflict` if others kept changing the scene.
     The executor perceives with ``camera``, by default the camera the plan's state
     was perceived with; the report says which (``camera``).
+
+    Before anything is queued the scene is checked as stored: 422
+    `infeasible_scene` (the details name the cubes and the reason) when the arm
+    could not carry the plan out, e.g. cubes packed in each other's corridors;
+    409 `conflict` when the scene already has an execution queued or running.
     """
 
     def start() -> str:
         with sessions() as db:
-            return service.start_execution(db, queue, plan_id, body).id
+            return service.start_execution(db, queue, scenes, plan_id, body).id
 
     execution_id = await run_in_threadpool(start)
     row = await service.wait_until_finished(sessions, execution_id, wait.seconds or 0.0)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from services.schemas.executions import ExecutionStatus
+
 _ID = "3f2a9c0e4b1d4e6f8a7b6c5d4e3f2a1b"
 
 
@@ -64,6 +66,7 @@ class ExecutionSummary(BaseModel):
                     "id": _ID,
                     "plan_id": _ID,
                     "scene_id": _ID,
+                    "status": "succeeded",
                     "success": True,
                     "created_at": "2026-12-14T17:00:00+00:00",
                 }
@@ -74,6 +77,9 @@ class ExecutionSummary(BaseModel):
     id: str
     plan_id: str
     scene_id: str
+    status: ExecutionStatus = Field(
+        description="The job's status as stored by the last change (queued, running, ...)."
+    )
     success: bool | None = Field(description="Null while the execution has not finished.")
     created_at: str
 

@@ -8,6 +8,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from vsl_sp.perception.camera import CameraName
 
+#: An execution job's status (``services.jobs.JobStatus``'s values), as stored.
+ExecutionStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
 
 class ExecutionCreate(BaseModel):
     """``POST /plans/{id}/executions``: carry the plan out in a scene."""
@@ -128,7 +131,7 @@ class ExecutionOut(BaseModel):
     id: str
     plan_id: str
     scene_id: str
-    status: Literal["queued", "running", "succeeded", "failed", "cancelled"]
+    status: ExecutionStatus
     camera: str = "overhead"
     record_video: bool = True
     created_at: str

@@ -5,7 +5,8 @@ taught by kinesthetic demonstration, the new scene puts c1 (to be pulled first)
 right in front of c2's push corridor and c2 in c1's pull corridor. The
 execution succeeds, the simulator's ground truth agrees, and the report shows
 how the conflict was avoided (a diagonal approach or a clearing slide, every
-corridor clear); a packed scene is refused with a 422 naming the cubes.
+corridor clear); a packed scene is refused at POST with a 422 naming the cubes (and by
+the worker, for a job queued past that check).
 """
 
 from __future__ import annotations
@@ -14,8 +15,11 @@ import json
 import math
 
 import pytest
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
+from services.jobs import store as jobs
+from services.store import row_counts
 from tests.services.helpers import demonstrate, new_scene, new_task, teach
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
@@ -88,16 +92,35 @@ def test_a_packed_scene_is_refused_before_motion_naming_the_cubes(client: TestCl
     )
     before = client.get(f"/scenes/{scene}").json()["objects"]
     plan = client.post(f"/tasks/{task}/plans", json={"scene_id": scene}).json()
-    # executions are jobs: the worker refuses the scene before the arm moves, and the
-    # job ends failed saying so, its failed event naming the cubes
+    app = client.app
+    assert isinstance(app, FastAPI)
+    with app.state.session_factory() as db:
+        stored = row_counts(db)
+    # refused at POST, before anything is queued: 422 naming the cubes and the reason
     r = client.post(f"/plans/{plan['id']}/executions?wait=600", json={"scene_id": scene})
-    assert r.status_code == 201, r.text
+    assert r.status_code == 422, r.text
     body = r.json()
+    assert body["error"] == "infeasible_scene", body
+    assert body["detail"].startswith("refused before any motion"), body
+    cubes, reason = body["details"]["cubes"], body["details"]["reason"]
+    assert len(cubes) >= 2 and cubes[0] in ("b_orange", "b_green"), body
+    assert set(body["details"]["colors"]) <= {"orange", "green", "red", "blue", "purple", "cyan"}
+    assert reason and reason in body["detail"], body
+    with app.state.session_factory() as db:
+        assert row_counts(db) == stored  # no job, no event
+    assert client.get(f"/scenes/{scene}").json()["objects"] == before
+    # the worker checks again (the scene may change between POST and run): a job queued
+    # past the API's check ends failed before the arm moves, its failed event naming the cubes
+    with app.state.session_factory() as db:
+        row = jobs.add_job(db, plan["id"], scene, camera="overhead", record_video=False)
+        db.commit()
+        eid = row.id
+    app.state.jobs.submit(eid)
+    body = client.get(f"/executions/{eid}?wait=600").json()
     assert body["status"] == "failed" and body["success"] is not True, body
     assert body["error"].startswith("infeasible_scene: refused before any motion"), body
     assert body["steps"] == [] and body["progress"]["steps_done"] == 0, body
-    events = client.get(f"/executions/{body['id']}/events").text
+    events = client.get(f"/executions/{eid}/events").text
     failed = json.loads(events.split("event: failed\n", 1)[1].split("data: ", 1)[1].split("\n")[0])
-    cubes = failed["details"]["cubes"]
-    assert len(cubes) >= 2 and cubes[0] in ("b_orange", "b_green"), failed
+    assert failed["details"]["cubes"] == cubes, failed
     assert client.get(f"/scenes/{scene}").json()["objects"] == before

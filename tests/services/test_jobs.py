@@ -4,15 +4,20 @@ request checks, an unreachable broker (issue #9). The real worker, Redis and
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from datetime import timedelta
+from pathlib import Path
 
 import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
+from sqlalchemy.orm import Session, sessionmaker
 
 from services.app import create_app
+from services.db import make_engine, make_session_factory, new_id, upgrade
 from services.db.models import ExecutionRow, PlanRow, TaskRow, utcnow
+from services.errors import ConflictError
 from services.jobs import store as jobs
 from services.jobs.model import EventType, JobStatus
 from services.jobs.queue import Reaper
@@ -22,27 +27,33 @@ from services.store import row_counts
 from vsl_sp.errors import InvalidInputError
 
 
-def _job(app: FastAPI, status: JobStatus = JobStatus.QUEUED) -> str:
-    """A stored plan and an execution job of it (no simulator involved)."""
+def _plan(db: Session) -> str:
+    """A stored task and a plan of it (no simulator involved); flushed, not committed."""
+    task = TaskRow(name="t")
+    db.add(task)
+    db.flush()
+    plan = PlanRow(
+        task_id=task.id,
+        planner="fast-downward",
+        use_order=False,
+        valid=True,
+        actions=[],
+        state={},
+        timings={},
+        domain_pddl="",
+        problem_pddl="",
+        plan_text="",
+    )
+    db.add(plan)
+    db.flush()
+    return plan.id
+
+
+def _job(app: FastAPI, status: JobStatus = JobStatus.QUEUED, scene: str | None = None) -> str:
+    """A stored plan and an execution job of it (each in a scene of its own by default)."""
     with app.state.session_factory() as db:
-        task = TaskRow(name="t")
-        db.add(task)
-        db.flush()
-        plan = PlanRow(
-            task_id=task.id,
-            planner="fast-downward",
-            use_order=False,
-            valid=True,
-            actions=[],
-            state={},
-            timings={},
-            domain_pddl="",
-            problem_pddl="",
-            plan_text="",
-        )
-        db.add(plan)
-        db.flush()
-        row = jobs.add_job(db, plan.id, "0" * 32, camera="overhead", record_video=False)
+        plan_id = _plan(db)
+        row = jobs.add_job(db, plan_id, scene or new_id(), camera="overhead", record_video=False)
         if status is not JobStatus.QUEUED:
             assert jobs.claim(db, row.id, "w1")
         db.commit()
@@ -221,3 +232,104 @@ def test_an_unreachable_broker_is_409_and_stores_nothing(make: Callable[..., Set
         assert r.headers["retry-after"] == "5"
         with app.state.session_factory() as db:
             assert row_counts(db) == before
+
+
+# ------------------------------------------------------- one active execution per scene
+def _race_two_starts(sessions: sessionmaker[Session], monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two threads start an execution on one scene, both after looking and seeing none."""
+    with sessions() as db:
+        plan_id = _plan(db)
+        db.commit()
+    scene = new_id()
+    barrier = threading.Barrier(2, timeout=30)
+    looked = threading.local()
+    look = jobs.active_on_scene
+
+    def look_then_wait(db: Session, scene_id: str) -> ExecutionRow | None:
+        found = look(db, scene_id)
+        if not getattr(looked, "once", False):  # both threads saw the scene free
+            looked.once = True
+            barrier.wait()
+        return found
+
+    monkeypatch.setattr(jobs, "active_on_scene", look_then_wait)
+    started: list[str] = []
+    refused: list[ConflictError] = []
+
+    def start() -> None:
+        with sessions() as db:
+            try:
+                row = jobs.add_job(db, plan_id, scene, camera="overhead", record_video=False)
+                db.commit()
+                started.append(row.id)
+            except ConflictError as exc:
+                refused.append(exc)
+
+    threads = [threading.Thread(target=start) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    assert len(started) == 1 and len(refused) == 1, (started, refused)
+    assert refused[0].details == {"execution_id": started[0], "status": "queued"}
+    monkeypatch.setattr(jobs, "active_on_scene", look)
+    with sessions() as db:
+        active = db.query(ExecutionRow).filter(ExecutionRow.scene_id == scene).all()
+        assert [r.id for r in active] == started
+        # once it has ended, the scene takes the next execution
+        assert jobs.finish(
+            db,
+            started[0],
+            JobStatus.CANCELLED,
+            event=EventType.CANCELLED,
+            data={},
+            from_status=jobs.ACTIVE,
+        )
+        jobs.add_job(db, plan_id, scene, camera="overhead", record_video=False)
+        db.commit()
+
+
+def test_two_racing_starts_on_one_scene_queue_one_sqlite(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    engine = make_engine(f"sqlite:///{tmp_path / 'race.db'}")
+    try:
+        upgrade(engine)
+        _race_two_starts(make_session_factory(engine), monkeypatch)
+    finally:
+        engine.dispose()
+
+
+@pytest.mark.postgres
+def test_two_racing_starts_on_one_scene_queue_one_postgres(
+    pg_url: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    engine = make_engine(pg_url)
+    try:
+        upgrade(engine)
+        _race_two_starts(make_session_factory(engine), monkeypatch)
+    finally:
+        engine.dispose()
+
+
+def test_a_start_on_a_busy_scene_is_409_naming_the_execution(client: TestClient) -> None:
+    app = client.app
+    assert isinstance(app, FastAPI)
+    scene = new_id()
+    eid = _job(app, JobStatus.RUNNING, scene=scene)
+    with app.state.session_factory() as db:
+        plan_id = db.get(ExecutionRow, eid).plan_id  # type: ignore[union-attr]
+        with pytest.raises(ConflictError, match=f"execution running \\({eid}\\)"):
+            jobs.add_job(db, plan_id, scene, camera="overhead", record_video=False)
+
+
+def test_the_list_of_executions_carries_each_jobs_stored_status(client: TestClient) -> None:
+    app = client.app
+    assert isinstance(app, FastAPI)
+    queued, running = _job(app), _job(app, JobStatus.RUNNING)
+    with app.state.session_factory() as db:
+        jobs.finish(db, running, JobStatus.FAILED, event=EventType.FAILED, data={})
+        db.commit()
+    listed = {e["id"]: e for e in client.get("/executions").json()}
+    assert listed[queued]["status"] == "queued" and listed[queued]["success"] is None
+    assert listed[running]["status"] == "failed" and listed[running]["success"] is False
