@@ -18,8 +18,10 @@ from starlette.concurrency import run_in_threadpool
 
 from services import routers, web
 from services.db import make_engine, make_session_factory, upgrade
+from services.db.engine import DatabaseProbe
 from services.errors import install_error_handlers
 from services.guard import RequestGuardMiddleware
+from services.jobs.notify import EventHub
 from services.jobs.queue import Reaper, make_queue
 from services.middleware import BodySizeLimitMiddleware
 from services.planners import PlannerRegistry
@@ -61,6 +63,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if cfg.run_migrations:
             await run_in_threadpool(upgrade, engine)
         app.state.engine = engine
+        app.state.db_probe = DatabaseProbe(engine, cfg.job_heartbeat_s)
+        await app.state.db_probe.start()
         app.state.session_factory = make_session_factory(engine)
         app.state.planners = PlannerRegistry(cfg)
         app.state.scenes = SceneRegistry(
@@ -75,14 +79,20 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 cfg.teach_seed,
                 cfg.artifacts_dir,
             )
-        app.state.jobs = make_queue(cfg, app.state.session_factory)
-        app.state.reaper = Reaper(cfg, app.state.session_factory, app.state.jobs)
+        app.state.events = EventHub(cfg.broker_url)
+        await app.state.events.start()
+        app.state.jobs = make_queue(cfg, app.state.session_factory, app.state.events)
+        app.state.reaper = Reaper(
+            cfg, app.state.session_factory, app.state.jobs, app.state.events.publish
+        )
         app.state.reaper.start()
         try:
             yield
         finally:
             await app.state.reaper.stop()
             await run_in_threadpool(app.state.jobs.close)
+            await app.state.events.stop()
+            await app.state.db_probe.stop()
             await run_in_threadpool(app.state.scenes.close_all)
             engine.dispose()
 

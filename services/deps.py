@@ -16,6 +16,7 @@ from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session, sessionmaker
 
 from services.errors import UnauthorizedError
+from services.jobs.notify import EventHub
 from services.jobs.queue import JobQueue
 from services.planners import PlannerRegistry
 from services.scenes import SceneRegistry
@@ -61,6 +62,12 @@ def get_jobs(request: Request) -> JobQueue:
     return queue
 
 
+def get_events(request: Request) -> EventHub:
+    """The wake-ups of event streams and waits (:mod:`services.jobs.notify`)."""
+    hub: EventHub = _state(request, "events")
+    return hub
+
+
 def get_planners(request: Request) -> PlannerRegistry:
     """The planners requests may name."""
     planners: PlannerRegistry = _state(request, "planners")
@@ -94,6 +101,7 @@ SettingsDep = Annotated[Settings, Depends(get_settings)]
 PlannersDep = Annotated[PlannerRegistry, Depends(get_planners)]
 ScenesDep = Annotated[SceneRegistry, Depends(get_scenes)]
 JobsDep = Annotated[JobQueue, Depends(get_jobs)]
+EventsDep = Annotated[EventHub, Depends(get_events)]
 SessionsDep = Annotated[sessionmaker[Session], Depends(get_session_factory)]
 WriteAccess = Depends(require_write_access)
 

@@ -31,6 +31,9 @@ LOOPBACK_HOSTS: tuple[str, ...] = ("127.0.0.1", "localhost", "::1")
 #: The internal VSL replay planner's name (``services.planners.VSL_PLANNER``).
 VSL_PLANNER_NAME = "vsl"
 
+#: H.264 encoders an execution's video tries, in order (PyAV's wheels ship libx264).
+H264_ENCODERS: tuple[str, ...] = ("libx264", "h264", "libopenh264")
+
 def _parse_planners(value: Any) -> dict[str, ExternalPlanner]:
     """``VSL_SP_EXTERNAL_PLANNERS`` (JSON text or parsed) through the library's one reader."""
     try:
@@ -96,11 +99,16 @@ class Settings(BaseSettings):
     video_fps, video_width, video_height
         Recording of each execution's camera: frames per second of robot time
         and frame size (even numbers: H.264).
+    video_codecs
+        H.264 encoders of PyAV's FFmpeg to try, in order (JSON list or
+        comma-separated); when none is offered (or the list is empty) the video
+        is an animated WebP (Pillow) instead of an MP4.
     max_wait_s
         Longest ``?wait=`` / ``Prefer: wait=`` a request may ask for, seconds.
     worker_niceness
-        Niceness a worker process gives itself (0 to 19): executions are batch
-        work, so on a shared machine the API's requests go first.
+        Niceness every thread of a worker process gives itself (0 to 19; 0:
+        leave the priority alone, else also ``SCHED_BATCH``): executions are
+        batch work, so on a shared machine the API's requests go first.
     allowed_hosts
         ``Host`` names served (JSON list or comma-separated; ``*`` any,
         ``*.example.com`` subdomains); others get 400 ``invalid_host``
@@ -147,6 +155,9 @@ class Settings(BaseSettings):
     video_fps: int = Field(default=10, ge=1, le=60)
     video_width: int = Field(default=320, ge=16, le=1920, multiple_of=2)
     video_height: int = Field(default=240, ge=16, le=1080, multiple_of=2)
+    video_codecs: Annotated[list[str], NoDecode] = Field(
+        default_factory=lambda: list(H264_ENCODERS)
+    )
     max_wait_s: float = Field(default=600.0, gt=0, le=3600)
     worker_niceness: int = Field(default=10, ge=0, le=19)
 
@@ -172,7 +183,7 @@ class Settings(BaseSettings):
     body_timeout_s: float = Field(default=30.0, gt=0, le=3600)
     limit_concurrency: int = Field(default=1024, ge=8, le=100_000)
 
-    @field_validator("allowed_hosts", "cors_origins", mode="before")
+    @field_validator("allowed_hosts", "cors_origins", "video_codecs", mode="before")
     @classmethod
     def _split_list(cls, v: object) -> object:
         """A JSON list or comma-separated names (environment variables are text)."""

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import importlib.util
+import logging
+import time
 from typing import Any
 
-from sqlalchemy import URL, Engine, create_engine, event
+from sqlalchemy import URL, Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -53,3 +57,52 @@ def make_engine(url: str) -> Engine:
 def make_session_factory(engine: Engine) -> sessionmaker[Session]:
     """Sessions that keep loaded objects usable after commit."""
     return sessionmaker(bind=engine, expire_on_commit=False, autoflush=True)
+
+
+class DatabaseProbe:
+    """Whether the database answers, checked every ``interval_s`` off the request path.
+
+    ``GET /health`` reads :meth:`status` (no query, no thread: it answers at
+    once however busy the database or the machine is); an asyncio task runs
+    ``SELECT 1`` in a worker thread every ``interval_s`` seconds.
+    """
+
+    def __init__(self, engine: Engine, interval_s: float = 1.0) -> None:
+        self.engine, self.interval_s = engine, interval_s
+        self.ok: bool | None = None
+        self.error: str | None = None
+        self.checked_at = 0.0
+        self._task: asyncio.Task[None] | None = None
+
+    def check(self) -> bool:
+        """Run ``SELECT 1`` now (blocks); remember and return whether it answered."""
+        try:
+            with self.engine.connect() as conn:
+                conn.execute(text("SELECT 1"))
+            self.ok, self.error = True, None
+        except Exception as exc:  # any failure to answer is "unreachable"
+            self.ok, self.error = False, f"{type(exc).__name__}: {str(exc)[:200]}"
+            logging.getLogger("services").warning("the database does not answer: %s", exc)
+        self.checked_at = time.monotonic()
+        return self.ok
+
+    def age_s(self) -> float:
+        """Seconds since the last check."""
+        return time.monotonic() - self.checked_at
+
+    async def _loop(self) -> None:
+        while True:
+            await asyncio.sleep(self.interval_s)
+            await asyncio.to_thread(self.check)
+
+    async def start(self) -> None:
+        """Check once now, then every ``interval_s`` in the running loop."""
+        await asyncio.to_thread(self.check)
+        self._task = asyncio.get_running_loop().create_task(self._loop())
+
+    async def stop(self) -> None:
+        """Stop checking."""
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._task

@@ -23,6 +23,7 @@ import contextlib
 import logging
 import multiprocessing
 import threading
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
@@ -33,6 +34,7 @@ from services.db.models import ExecutionRow
 from services.errors import QueueUnavailableError
 from services.jobs import store as jobs
 from services.jobs.model import EventType, JobStatus
+from services.jobs.notify import EventHub
 from services.settings import Settings
 
 log = logging.getLogger("services.jobs")
@@ -63,8 +65,17 @@ class JobQueue(Protocol):
         """Stop (the local workers; nothing for a broker)."""
 
 
-def fail_job(sessions: sessionmaker[Session], execution_id: str, reason: str) -> bool:
-    """Fail a queued or running job with ``reason`` (False if it had already ended)."""
+def fail_job(
+    sessions: sessionmaker[Session],
+    execution_id: str,
+    reason: str,
+    notify: Callable[[str], None] | None = None,
+) -> bool:
+    """Fail a queued or running job with ``reason`` (False if it had already ended).
+
+    ``notify(execution_id)`` (:meth:`services.jobs.notify.EventHub.publish`)
+    wakes its event streams.
+    """
     with sessions() as db:
         ok = jobs.finish(
             db,
@@ -76,6 +87,8 @@ def fail_job(sessions: sessionmaker[Session], execution_id: str, reason: str) ->
             error=reason,
         )
         db.commit()
+    if ok and notify is not None:
+        notify(execution_id)
     return ok
 
 
@@ -148,8 +161,16 @@ class LocalQueue:
 
     kind = "local"
 
-    def __init__(self, settings: Settings, sessions: sessionmaker[Session], workers: int) -> None:
+    def __init__(
+        self,
+        settings: Settings,
+        sessions: sessionmaker[Session],
+        workers: int,
+        hub: EventHub | None = None,
+    ) -> None:
         self.settings, self.sessions, self.workers = settings, sessions, workers
+        self.hub = hub
+        self._notify = None if hub is None else hub.publish
         self._lock = threading.Lock()
         self._closed = False
         self._pool: ProcessPoolExecutor | None = None  # started by the first job
@@ -161,7 +182,7 @@ class LocalQueue:
             max_workers=self.workers,
             mp_context=multiprocessing.get_context("spawn"),
             initializer=init_process,
-            initargs=(self.settings,),
+            initargs=(self.settings, None, None if self.hub is None else self.hub.address),
         )
 
     def pids(self) -> list[int]:
@@ -192,7 +213,9 @@ class LocalQueue:
             threading.Thread(target=self._recover, args=(execution_id,), daemon=True).start()
             return
         log.error("execution %s: worker error %r", execution_id, exc)
-        fail_job(self.sessions, execution_id, f"internal error in the worker: {exc}")
+        fail_job(
+            self.sessions, execution_id, f"internal error in the worker: {exc}", self._notify
+        )
 
     def _recover(self, execution_id: str) -> None:
         """A worker process died: fail the job it ran, queue again the ones it had not started."""
@@ -205,6 +228,7 @@ class LocalQueue:
                 execution_id,
                 "the worker process running this execution died (killed or crashed); "
                 "the scene keeps the state stored before the execution",
+                self._notify,
             )
             return
         if status == JobStatus.QUEUED.value:  # submit() replaces the broken pool
@@ -242,12 +266,15 @@ class NoQueue:
         return None
 
 
-def make_queue(settings: Settings, sessions: sessionmaker[Session]) -> JobQueue:
-    """The queue the settings ask for (see the module docstring)."""
+def make_queue(
+    settings: Settings, sessions: sessionmaker[Session], hub: EventHub | None = None
+) -> JobQueue:
+    """The queue the settings ask for (see the module docstring); local workers notify
+    ``hub`` (started: it has its UDP address) of the events they store."""
     if settings.broker_url:
         return RqQueue(settings.broker_url, settings)
     if settings.local_workers > 0:
-        return LocalQueue(settings, sessions, settings.local_workers)
+        return LocalQueue(settings, sessions, settings.local_workers, hub)
     return NoQueue()
 
 
@@ -255,9 +282,14 @@ class Reaper:
     """Fails running jobs whose lease expired, every ``job_heartbeat_s`` (an asyncio task)."""
 
     def __init__(
-        self, settings: Settings, sessions: sessionmaker[Session], queue: JobQueue | None = None
+        self,
+        settings: Settings,
+        sessions: sessionmaker[Session],
+        queue: JobQueue | None = None,
+        notify: Callable[[str], None] | None = None,
     ) -> None:
         self.settings, self.sessions, self.queue = settings, sessions, queue
+        self.notify = notify
         self._task: asyncio.Task[None] | None = None
 
     def reap(self) -> list[str]:
@@ -269,7 +301,7 @@ class Reaper:
             f"the worker running this execution stopped renewing its lease for {lease:g} s "
             "(killed, crashed or cut off); the scene keeps the state stored before the execution"
         )
-        return [i for i in lost if fail_job(self.sessions, i, reason)]
+        return [i for i in lost if fail_job(self.sessions, i, reason, self.notify)]
 
     async def _loop(self) -> None:
         while True:

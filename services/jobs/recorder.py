@@ -21,12 +21,15 @@ import logging
 import os
 import queue
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from services.settings import H264_ENCODERS
 
 log = logging.getLogger("services.jobs")
 
@@ -35,21 +38,22 @@ log = logging.getLogger("services.jobs")
 #: left and catches up at the end.
 RECORDER_NICENESS = 5
 
-#: H.264 encoders tried in order (PyAV's wheels ship libx264).
-H264_ENCODERS: tuple[str, ...] = ("libx264", "h264", "libopenh264")
-
 #: Media type of each video format the service writes.
 VIDEO_MEDIA_TYPES: dict[str, str] = {"mp4": "video/mp4", "webp": "image/webp"}
 
 
-def h264_encoder() -> str | None:
-    """The first H.264 encoder PyAV offers, or ``None`` (no PyAV, or no such codec)."""
+def h264_encoder(candidates: Sequence[str] = H264_ENCODERS) -> str | None:
+    """The first of ``candidates`` PyAV offers, or ``None`` (no PyAV, or none of them).
+
+    >>> h264_encoder(["no-such-encoder"]) is None
+    True
+    """
     try:
         import av
     except ImportError:
         return None
     available = set(av.codec.codecs_available)
-    return next((c for c in H264_ENCODERS if c in available), None)
+    return next((c for c in candidates if c in available), None)
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ made. The scene's state is stored whenever the arm ran, cancelled or not.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import socket
@@ -51,7 +52,8 @@ from services.execution import (
 from services.images import encode_png
 from services.jobs import store as jobs
 from services.jobs.model import EventType, JobStatus
-from services.jobs.recorder import VideoRecorder
+from services.jobs.notify import Notifier, NullNotifier, make_notifier
+from services.jobs.recorder import VideoRecorder, h264_encoder
 from services.scenes import LiveScene, SceneRegistry, sim_state, spec_from_json
 from services.settings import Settings
 from services.vsl import stored_domain
@@ -71,41 +73,87 @@ def execution_dir(settings: Settings, execution_id: str) -> Path:
 
 @dataclass
 class WorkerContext:
-    """What a worker process keeps between jobs: database, live scenes, its name."""
+    """What a worker process keeps between jobs: database, live scenes, its name, and
+    who to tell when it stores events (:mod:`services.jobs.notify`)."""
 
     settings: Settings
     engine: Engine
     sessions: sessionmaker[Session]
     scenes: SceneRegistry
     name: str
+    notifier: Notifier = field(default_factory=NullNotifier)
 
     @classmethod
-    def open(cls, settings: Settings, name: str | None = None) -> WorkerContext:
+    def open(
+        cls,
+        settings: Settings,
+        name: str | None = None,
+        notify_address: tuple[str, int] | None = None,
+    ) -> WorkerContext:
         """Connect to the database and prepare an empty scene registry."""
         engine = make_engine(settings.database_url)
         label = name or f"{socket.gethostname()}:{os.getpid()}"
         return cls(
-            settings, engine, make_session_factory(engine), SceneRegistry(WORKER_LIVE_SCENES), label
+            settings,
+            engine,
+            make_session_factory(engine),
+            SceneRegistry(WORKER_LIVE_SCENES),
+            label,
+            make_notifier(settings.broker_url, notify_address),
         )
 
     def close(self) -> None:
         """Close the live scenes and the database connections."""
         self.scenes.close_all()
         self.engine.dispose()
+        self.notifier.close()
 
 
 _context: WorkerContext | None = None
 
 
-def init_process(settings: Settings | None = None, name: str | None = None) -> None:
-    """Set up this process as a worker (the embedded pool's initializer, ``vsl-sp worker``)."""
+def lower_priority(niceness: int, batch: bool = True) -> None:
+    """Make every thread of this process nicer, up to ``niceness``, and ``SCHED_BATCH``.
+
+    Linux keeps a niceness per thread and ``os.nice`` changes only the
+    caller's: threads started before (BLAS pools started at import time, ...)
+    would keep competing with the API at its priority. Each thread of
+    ``/proc/self/task`` is set here; threads started later inherit it.
+    ``SCHED_BATCH`` tells the scheduler these threads are CPU-bound, so a
+    waking API thread preempts them sooner. Where the platform lacks either,
+    nothing changes.
+    """
+    try:
+        tids = [int(t) for t in os.listdir("/proc/self/task")]
+    except OSError:
+        tids = [0]
+    for tid in tids:
+        with contextlib.suppress(OSError):
+            now = os.getpriority(os.PRIO_PROCESS, tid)
+            if niceness > now:
+                os.setpriority(os.PRIO_PROCESS, tid, niceness)
+        if batch and hasattr(os, "SCHED_BATCH"):
+            with contextlib.suppress(OSError):
+                os.sched_setscheduler(tid, os.SCHED_BATCH, os.sched_param(0))
+
+
+def init_process(
+    settings: Settings | None = None,
+    name: str | None = None,
+    notify_address: tuple[str, int] | None = None,
+) -> None:
+    """Set up this process as a worker (the embedded pool's initializer, ``vsl-sp worker``).
+
+    ``notify_address``: the UDP address of the API process's
+    :class:`~services.jobs.notify.EventHub` (embedded workers, no broker).
+    """
     global _context
     os.environ.setdefault("MUJOCO_GL", "egl")
     if _context is None:
         cfg = settings or Settings()
         if cfg.worker_niceness:  # batch work: the API's requests go first
-            os.nice(max(0, cfg.worker_niceness - os.nice(0)))
-        _context = WorkerContext.open(cfg, name)
+            lower_priority(cfg.worker_niceness)
+        _context = WorkerContext.open(cfg, name, notify_address)
         import sim.arm  # noqa: F401  (import the simulator before the first job, not during it)
 
 
@@ -177,6 +225,7 @@ class JobHooks:
             if row is not None:
                 row.progress = self.progress.as_json()
             db.commit()
+        self.ctx.notifier.notify(self.execution_id)
 
     def attach(self, sim: Any, robot: Any) -> None:
         self.progress.control_dt = float(robot.control_dt)
@@ -190,6 +239,7 @@ class JobHooks:
                 fps=s.video_fps,
                 width=s.video_width,
                 height=s.video_height,
+                codec=h264_encoder(s.video_codecs),
             )
 
     def detach(self) -> None:
@@ -334,6 +384,7 @@ def run_execution(ctx: WorkerContext, execution_id: str) -> str:
             return "missing" if row is None else row.status
         jobs.append_event(db, execution_id, EventType.STARTED, {"worker": ctx.name})
         db.commit()
+        ctx.notifier.notify(execution_id)
         row = db.get(ExecutionRow, execution_id)
         assert row is not None
     cancel = threading.Event()
@@ -499,6 +550,7 @@ def _end(
             db.rollback()
             return JobStatus.FAILED.value
         db.commit()
+        ctx.notifier.notify(execution_id)
         if state is not None and scene_id is not None:
             live = ctx.scenes.peek(scene_id)
             if live is not None:
@@ -511,6 +563,7 @@ __all__ = [
     "WorkerContext",
     "execution_dir",
     "init_process",
+    "lower_priority",
     "run_execution",
     "run_job",
 ]

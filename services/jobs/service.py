@@ -8,7 +8,6 @@ again and the request stores nothing.
 
 from __future__ import annotations
 
-import asyncio
 import json
 import re
 import time
@@ -25,6 +24,7 @@ from services.errors import ConflictError
 from services.execution import check_feasible, primitive_library
 from services.jobs import store as jobs
 from services.jobs.model import TERMINAL_EVENTS, EventType, JobStatus
+from services.jobs.notify import FALLBACK_POLL_S, EventHub
 from services.jobs.queue import JobQueue, QueueUnavailableError
 from services.jobs.runner import execution_dir
 from services.scenes import SceneRegistry, check_camera, live_scene
@@ -39,11 +39,11 @@ from services.settings import Settings
 from services.vsl import stored_domain
 from vsl_sp.errors import InvalidInputError, NotFoundError
 
-#: How often a waiting request or an event stream looks for news, seconds.
-POLL_S = 0.025
-
 #: A comment line sent on an idle event stream this often, seconds (keeps proxies open).
 KEEPALIVE_S = 15.0
+
+#: Most events one read of a stream takes from the database.
+EVENTS_PER_READ = 500
 
 _PREFER_WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*\"?([^\s,;\"]+)\"?", re.IGNORECASE)
 
@@ -182,19 +182,26 @@ def load(sessions: sessionmaker[Session], execution_id: str) -> ExecutionRow:
 
 
 async def wait_until_finished(
-    sessions: sessionmaker[Session], execution_id: str, timeout_s: float
+    sessions: sessionmaker[Session], hub: EventHub, execution_id: str, timeout_s: float
 ) -> ExecutionRow:
-    """The job once it has ended, or as it is after ``timeout_s`` seconds."""
+    """The job once it has ended, or as it is after ``timeout_s`` seconds.
+
+    Reads the database when the job's events are notified (its terminal event
+    among them), and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`.
+    """
     deadline = time.monotonic() + timeout_s
-    while True:
-        row = await run_in_threadpool(load, sessions, execution_id)
-        if is_finished(row) or time.monotonic() >= deadline:
-            return row
-        await asyncio.sleep(min(POLL_S * 4, max(0.0, deadline - time.monotonic())))
+    with hub.waiter(execution_id) as news:
+        while True:
+            news.clear()
+            row = await run_in_threadpool(load, sessions, execution_id)
+            left = deadline - time.monotonic()
+            if is_finished(row) or left <= 0:
+                return row
+            await news.wait(min(FALLBACK_POLL_S, left))
 
 
 # ----------------------------------------------------------------------------- cancel
-def cancel_execution(db: Session, execution_id: str) -> ExecutionRow:
+def cancel_execution(db: Session, hub: EventHub, execution_id: str) -> ExecutionRow:
     """Cancel a queued job now, or ask its worker to stop the arm at the next control step.
 
     Raises
@@ -213,6 +220,7 @@ def cancel_execution(db: Session, execution_id: str) -> ExecutionRow:
         report=None,
     ):
         db.commit()
+        hub.publish(execution_id)  # its streams end with the cancelled event
     elif not jobs.request_cancel(db, execution_id):
         db.refresh(row)
         raise ConflictError(
@@ -253,36 +261,44 @@ def _events_after(
     sessions: sessionmaker[Session], execution_id: str, after: int
 ) -> tuple[list[ExecutionEventRow], bool]:
     with sessions() as db:
-        rows = list(jobs.events_after(db, execution_id, after))
+        rows = list(jobs.events_after(db, execution_id, after, EVENTS_PER_READ))
         row = db.get(ExecutionRow, execution_id)
         return rows, row is None or is_finished(row)
 
 
 async def event_stream(
-    sessions: sessionmaker[Session], execution_id: str, after: int
+    sessions: sessionmaker[Session], hub: EventHub, execution_id: str, after: int
 ) -> AsyncIterator[bytes]:
     """The job's events numbered above ``after``, live, until the terminal event.
 
-    A finished job's stream replays the stored events and closes.
+    The events are read from the database (the source of truth, so any API
+    process serves any stream and ``Last-Event-ID`` resumes anywhere) when
+    the worker notifies that it stored some (:mod:`services.jobs.notify`),
+    and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`. A
+    finished job's stream replays the stored events and closes.
     """
     yield b"retry: 1000\n\n"
     last_sent = time.monotonic()
     terminal = {str(e) for e in TERMINAL_EVENTS}
-    while True:
-        rows, finished = await run_in_threadpool(_events_after, sessions, execution_id, after)
-        for event in rows:
-            yield format_event(event)
-            after = event.seq
-            last_sent = time.monotonic()
-            if event.type in terminal:
+    with hub.waiter(execution_id) as news:
+        while True:
+            news.clear()  # before the read: news stored during it wakes the next wait
+            rows, finished = await run_in_threadpool(
+                _events_after, sessions, execution_id, after
+            )
+            for event in rows:
+                yield format_event(event)
+                after = event.seq
+                last_sent = time.monotonic()
+                if event.type in terminal:
+                    return
+            if finished and not rows:
                 return
-        if finished and not rows:
-            return
-        if time.monotonic() - last_sent > KEEPALIVE_S:
-            yield b": keepalive\n\n"
-            last_sent = time.monotonic()
-        if not rows:
-            await asyncio.sleep(POLL_S)
+            if time.monotonic() - last_sent > KEEPALIVE_S:
+                yield b": keepalive\n\n"
+                last_sent = time.monotonic()
+            if len(rows) < EVENTS_PER_READ:  # else more are stored: read on at once
+                await news.wait(FALLBACK_POLL_S)
 
 
 def check_stream(db: Session, execution_id: str) -> None:
@@ -336,7 +352,7 @@ def keyframe_file(
 
 
 __all__ = [
-    "POLL_S",
+    "EVENTS_PER_READ",
     "cancel_execution",
     "check_stream",
     "event_stream",

@@ -14,6 +14,7 @@ from starlette.concurrency import run_in_threadpool
 
 from services.deps import (
     DbSession,
+    EventsDep,
     JobsDep,
     ScenesDep,
     SessionsDep,
@@ -77,6 +78,7 @@ async def create_execution(
     sessions: SessionsDep,
     queue: JobsDep,
     scenes: ScenesDep,
+    hub: EventsDep,
 ) -> ExecutionOut:
     """Queue the execution; a worker runs it step by step with perception in the loop.
 
@@ -102,7 +104,7 @@ async def create_execution(
             return service.start_execution(db, queue, scenes, plan_id, body).id
 
     execution_id = await run_in_threadpool(start)
-    row = await service.wait_until_finished(sessions, execution_id, wait.seconds or 0.0)
+    row = await service.wait_until_finished(sessions, hub, execution_id, wait.seconds or 0.0)
     response.headers["Location"] = f"/executions/{execution_id}"
     wait.apply(response)
     if wait.seconds is not None and service.is_finished(row):
@@ -121,10 +123,12 @@ async def get_execution(
     response: Response,
     wait: WaitDep,
     sessions: SessionsDep,
+    hub: EventsDep,
 ) -> ExecutionOut:
     """The job as stored; with `?wait=S` (or `Prefer: wait=S`) once it ended or S s passed."""
-    await run_in_threadpool(service.load, sessions, execution_id)
-    row = await service.wait_until_finished(sessions, execution_id, wait.seconds or 0.0)
+    row = await run_in_threadpool(service.load, sessions, execution_id)  # 404 first
+    if wait.seconds:
+        row = await service.wait_until_finished(sessions, hub, execution_id, wait.seconds)
     wait.apply(response)
     return service.execution_out(row)
 
@@ -137,11 +141,11 @@ async def get_execution(
     responses=error_responses(401, 404, 409, 422),
     summary="Cancel an execution (the arm stops at its next control step)",
 )
-def cancel_execution(execution_id: str, db: DbSession) -> ExecutionOut:
+def cancel_execution(execution_id: str, db: DbSession, hub: EventsDep) -> ExecutionOut:
     """A queued execution is cancelled at once; a running one stops at the arm's next
     control step (`status` becomes `cancelled` within about `VSL_SP_JOB_HEARTBEAT_S` / 5,
     with the state of the scene stored as the arm left it). 409 once it has ended."""
-    return service.execution_out(service.cancel_execution(db, execution_id))
+    return service.execution_out(service.cancel_execution(db, hub, execution_id))
 
 
 @router.get(
@@ -157,6 +161,7 @@ def execution_events(
     execution_id: str,
     db: DbSession,
     sessions: SessionsDep,
+    hub: EventsDep,
     last_event_id: Annotated[str | None, Header(max_length=32)] = None,
     after: Annotated[int | None, Query(ge=0, description="Resume after this event number.")] = None,
 ) -> StreamingResponse:
@@ -167,7 +172,7 @@ def execution_events(
     service.check_stream(db, execution_id)
     start = service.last_event_id(last_event_id, after)
     return StreamingResponse(
-        service.event_stream(sessions, execution_id, start),
+        service.event_stream(sessions, hub, execution_id, start),
         media_type="text/event-stream",
         headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"},
     )
