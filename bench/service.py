@@ -32,7 +32,12 @@ execution is the three-step "pull in order" plan on its own 3-cube scene.
 * video overhead: the executor's wall time (``wall_s`` of the report) with and
   without recording, alternating, one worker.
 
-Usage: ``python bench/service.py --jobs [--executions 3] [--json PATH]``.
+Every phase also reports the load average at its end (figures measured under load are
+upper bounds). ``--embedded`` measures the same with no broker: the embedded worker pool
+of ``vsl-sp serve`` (``VSL_SP_LOCAL_WORKERS`` 1 or 2, the server restarted to change it,
+each pool process started by one unmeasured execution first).
+
+Usage: ``python bench/service.py --jobs [--embedded] [--executions 3] [--json PATH]``.
 ``memory`` reports the server's RSS per live scene (``--scenes`` scenes each
 built, observed and moved by the tutor, after a warm-up scene) and its RSS
 every ``--mark-every`` (200) of ``--mixed`` seeded mixed requests (new scenes
@@ -180,29 +185,35 @@ def _stats(xs: list[float]) -> dict[str, float]:
 
 
 class _Jobs:
-    """The service, its workers and a learned "pull in order" task."""
+    """The service, its workers and a learned "pull in order" task.
 
-    def __init__(self, tmp: Path, redis_url: str) -> None:
-        from redis import Redis
-        from rq import Queue
+    ``redis_url``: RQ with ``vsl-sp worker`` processes; ``None``: the embedded
+    pool of ``vsl-sp serve`` (restarted with ``VSL_SP_LOCAL_WORKERS`` to change
+    the number of workers).
+    """
 
-        from services.jobs.queue import RQ_QUEUE
-
-        Queue(RQ_QUEUE, connection=Redis.from_url(redis_url)).empty()
+    def __init__(self, tmp: Path, redis_url: str | None) -> None:
         self.tmp = tmp
+        self.embedded = redis_url is None
         self.env = {
             **os.environ,
             "VSL_SP_DATABASE_URL": f"sqlite:///{tmp / 'jobs.db'}",
             "VSL_SP_ARTIFACTS_DIR": str(tmp / "artifacts"),
-            "VSL_SP_BROKER_URL": redis_url,
+            "VSL_SP_BROKER_URL": redis_url or "",
+            "VSL_SP_LOCAL_WORKERS": "1",
             "VSL_SP_TEACH_DEMOS_PER_SKILL": "12",
             "VSL_SP_TEACH_SEED": "1",
         }
-        self.serve, self.url = spawn_serve(["--log-level", "warning"], env=self.env, cwd=tmp)
+        if redis_url is not None:
+            from redis import Redis
+            from rq import Queue
+
+            from services.jobs.queue import RQ_QUEUE
+
+            Queue(RQ_QUEUE, connection=Redis.from_url(redis_url)).empty()
         self.workers: list[subprocess.Popen[bytes]] = []
-        if not wait_for_health(self.serve, self.url, timeout_s=300):
-            raise SystemExit("vsl-sp serve (with the broker) did not start")
-        self.c = httpx.Client(base_url=self.url, timeout=600)
+        self.n_local = 1
+        self._serve()
         self.task = _post(self.c, "/tasks", {"name": "pull in order"})["id"]
         sid = _post(self.c, "/scenes", {"objects": self._cubes(), "seed": 21})["id"]
         ops = []
@@ -222,7 +233,23 @@ class _Jobs:
     def plan(self, scene: str) -> str:
         return str(_post(self.c, f"/tasks/{self.task}/plans", {"scene_id": scene})["id"])
 
+    def _serve(self) -> None:
+        self.serve, self.url = spawn_serve(["--log-level", "warning"], env=self.env, cwd=self.tmp)
+        if not wait_for_health(self.serve, self.url, timeout_s=300):
+            raise SystemExit("vsl-sp serve did not start")
+        self.c = httpx.Client(base_url=self.url, timeout=600)
+
     def set_workers(self, n: int) -> None:
+        if self.embedded:  # restart with n pool processes, and start them (one job each)
+            if n != self.n_local:
+                self.c.close()
+                stop(self.serve)
+                self.env["VSL_SP_LOCAL_WORKERS"] = str(n)
+                self.n_local = n
+                self._serve()
+            for eid in [self.start(record_video=False) for _ in range(n)]:
+                self.wait(eid)
+            return
         while len(self.workers) > n:
             stop(self.workers.pop())
         while len(self.workers) < n:
@@ -273,6 +300,11 @@ class _Jobs:
         stop(self.serve)
 
 
+def _load() -> list[float]:
+    """The machine's 1, 5 and 15 minute load averages (timings under load are upper bounds)."""
+    return [round(x, 2) for x in os.getloadavg()]
+
+
 def _timed(c: httpx.Client, method: str, path: str, **kw: Any) -> float:
     t = time.perf_counter()
     r = c.request(method, path, **kw)
@@ -290,7 +322,14 @@ def _throughput(j: _Jobs, n: int, lat: dict[str, list[float]]) -> dict[str, Any]
     for th in threads:
         th.join(30)
     ok = sum(r["status"] == "succeeded" for r in reports)
-    return {"executions": n, "succeeded": ok, "wall_s": wall, "per_minute": 60 * n / wall}
+    per_minute = 60 * n / wall
+    return {
+        "executions": n,
+        "succeeded": ok,
+        "wall_s": wall,
+        "per_minute": per_minute,
+        "load": _load(),
+    }
 
 
 def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
@@ -298,14 +337,15 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
     out: dict[str, Any] = {}
     lat: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="vsl-sp-bench-jobs-") as d:
-        j = _Jobs(Path(d), args.redis_url)
+        j = _Jobs(Path(d), None if args.embedded else args.redis_url)
+        out["queue"] = "embedded pool" if args.embedded else "rq"
         try:
             plan_body = {"scene_id": j.plan_scene}
             plan_path = f"/tasks/{j.task}/plans"
             _timed(j.c, "POST", plan_path, json=plan_body)  # warm-up
             idle_h = [_timed(j.c, "GET", "/health") for _ in range(200)]
             idle_p = [_timed(j.c, "POST", plan_path, json=plan_body) for _ in range(8)]
-            out["idle"] = {"health": _stats(idle_h), "plan": _stats(idle_p)}
+            out["idle"] = {"health": _stats(idle_h), "plan": _stats(idle_p), "load": _load()}
 
             j.set_workers(2)
             ids = [j.start(), j.start()]
@@ -323,7 +363,11 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
                 busy_p.append(_timed(j.c, "POST", plan_path, json=plan_body))
             for th in threads:
                 th.join(30)
-            out["two_running"] = {"health": _stats(busy_h), "plan": _stats(busy_p)}
+            out["two_running"] = {
+                "health": _stats(busy_h),
+                "plan": _stats(busy_p),
+                "load": _load(),
+            }
 
             j.set_workers(1)
             one = _throughput(j, args.executions, lat)
@@ -351,6 +395,7 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
                 "wall_s_off": walls[False],
                 "overhead": mean_on / mean_off - 1.0,
                 "frames_per_motion_s": frames,
+                "load": _load(),
             }
             out["event_latency"] = {k: _stats(v) for k, v in sorted(lat.items())}
             out["event_latency_all"] = _stats([x for v in lat.values() for x in v])
@@ -360,11 +405,13 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _print_jobs(r: dict[str, Any]) -> None:
+    print(f"queue: {r['queue']}")
     for phase in ("idle", "two_running"):
         h, p = r[phase]["health"], r[phase]["plan"]
         print(
             f"{phase:12s} /health p50={h['p50_ms']:6.1f} p99={h['p99_ms']:6.1f} ms (n={h['n']})  "
-            f"plan p50={p['p50_ms']:7.1f} p99={p['p99_ms']:7.1f} ms (n={p['n']})"
+            f"plan p50={p['p50_ms']:7.1f} p99={p['p99_ms']:7.1f} ms (n={p['n']})  "
+            f"load {r[phase]['load']}"
         )
     ratio = r["two_running"]["plan"]["p50_ms"] / r["idle"]["plan"]["p50_ms"]
     print(f"plan p50 while two executions run / idle: {ratio:.2f}")
@@ -373,7 +420,7 @@ def _print_jobs(r: dict[str, Any]) -> None:
         x = t[k]
         print(
             f"{k:12s} {x['executions']} executions ({x['succeeded']} succeeded) in "
-            f"{x['wall_s']:.1f} s: {x['per_minute']:.2f}/min"
+            f"{x['wall_s']:.1f} s: {x['per_minute']:.2f}/min  load {x['load']}"
         )
     print(f"2 workers / 1 worker: {t['ratio']:.2f}")
     e = r["event_latency"].get("step_finished", {"p50_ms": float("nan"), "p99_ms": float("nan")})
@@ -386,8 +433,10 @@ def _print_jobs(r: dict[str, Any]) -> None:
     print(
         f"video overhead on wall time: {100 * v['overhead']:+.1f}% "
         f"(on {v['wall_s_on']}, off {v['wall_s_off']}); frames per robot second "
-        f"{[round(f, 1) for f in v['frames_per_motion_s']]}"
+        f"{[round(f, 1) for f in v['frames_per_motion_s']]}  load {v['load']}"
     )
+
+
 def rss_mb(pid: int) -> float:
     """Resident set size of process ``pid`` and all its descendants, MB (from /proc)."""
     total = 0.0
@@ -635,6 +684,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--executions", type=int, default=3, help="--jobs: executions per level")
     ap.add_argument("--video-pairs", type=int, default=2, help="--jobs: runs with/without video")
     ap.add_argument("--redis-url", default="redis://127.0.0.1:6379/1", help="--jobs: the broker")
+    ap.add_argument(
+        "--embedded",
+        action="store_true",
+        help="--jobs: the embedded worker pool of vsl-sp serve instead of RQ and vsl-sp worker",
+    )
     args, _ = ap.parse_known_args(argv)  # the other sections' options come below
     if args.jobs:
         res = bench_jobs(args)

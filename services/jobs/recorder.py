@@ -120,6 +120,8 @@ class _Encoder:
 
     def close(self) -> VideoInfo:
         if self.codec is None:
+            from PIL import Image
+
             if self._pending:
                 first, *rest = self._pending
                 first.save(
@@ -131,6 +133,8 @@ class _Encoder:
                     loop=0,
                     quality=70,
                 )
+                with Image.open(self.path) as written:  # identical frames are merged
+                    self.frames = int(getattr(written, "n_frames", 1))
             fmt, codec = "webp", "webp"
         else:
             for packet in self._stream.encode():
