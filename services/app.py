@@ -64,7 +64,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await run_in_threadpool(upgrade, engine)
         app.state.engine = engine
         app.state.db_probe = DatabaseProbe(engine, cfg.job_heartbeat_s)
-        await app.state.db_probe.start()
+        await run_in_threadpool(app.state.db_probe.check)
         app.state.session_factory = make_session_factory(engine)
         app.state.planners = PlannerRegistry(cfg)
         app.state.scenes = SceneRegistry(
@@ -83,7 +83,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await app.state.events.start()
         app.state.jobs = make_queue(cfg, app.state.session_factory, app.state.events)
         app.state.reaper = Reaper(
-            cfg, app.state.session_factory, app.state.jobs, app.state.events.publish
+            cfg,
+            app.state.session_factory,
+            app.state.jobs,
+            app.state.events.publish,
+            app.state.db_probe,
         )
         app.state.reaper.start()
         try:
@@ -92,7 +96,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await app.state.reaper.stop()
             await run_in_threadpool(app.state.jobs.close)
             await app.state.events.stop()
-            await app.state.db_probe.stop()
             await run_in_threadpool(app.state.scenes.close_all)
             engine.dispose()
 

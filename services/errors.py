@@ -101,13 +101,6 @@ class QueueUnavailableError(BusyError):
     retry_after_s = 5
 
 
-class DatabaseUnavailableError(BusyError):
-    """``/health``: the database did not answer its last check (a 503 for load balancers)."""
-
-    code = "database_unavailable"
-    retry_after_s = 5
-
-
 STATUS_BY_CODE: dict[str, int] = {
     NotFoundError.code: 404,
     UnauthorizedError.code: 401,
@@ -115,7 +108,6 @@ STATUS_BY_CODE: dict[str, int] = {
     ConflictError.code: 409,
     BusyError.code: 409,
     QueueUnavailableError.code: 409,
-    DatabaseUnavailableError.code: 503,
 }
 
 

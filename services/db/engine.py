@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 import importlib.util
 import logging
 import time
@@ -60,11 +58,12 @@ def make_session_factory(engine: Engine) -> sessionmaker[Session]:
 
 
 class DatabaseProbe:
-    """Whether the database answers, checked every ``interval_s`` off the request path.
+    """Whether the database answers, as of its last check (made off the request path).
 
-    ``GET /health`` reads :meth:`status` (no query, no thread: it answers at
-    once however busy the database or the machine is); an asyncio task runs
-    ``SELECT 1`` in a worker thread every ``interval_s`` seconds.
+    ``GET /health`` reads :attr:`ok` and :meth:`age_s` (no query, no thread: it
+    answers at once however busy the database or the machine is); the
+    service's periodic housekeeping (:class:`services.jobs.queue.Reaper`, every
+    ``job_heartbeat_s``) calls :meth:`check` in a worker thread.
     """
 
     def __init__(self, engine: Engine, interval_s: float = 1.0) -> None:
@@ -72,7 +71,6 @@ class DatabaseProbe:
         self.ok: bool | None = None
         self.error: str | None = None
         self.checked_at = 0.0
-        self._task: asyncio.Task[None] | None = None
 
     def check(self) -> bool:
         """Run ``SELECT 1`` now (blocks); remember and return whether it answered."""
@@ -89,20 +87,3 @@ class DatabaseProbe:
     def age_s(self) -> float:
         """Seconds since the last check."""
         return time.monotonic() - self.checked_at
-
-    async def _loop(self) -> None:
-        while True:
-            await asyncio.sleep(self.interval_s)
-            await asyncio.to_thread(self.check)
-
-    async def start(self) -> None:
-        """Check once now, then every ``interval_s`` in the running loop."""
-        await asyncio.to_thread(self.check)
-        self._task = asyncio.get_running_loop().create_task(self._loop())
-
-    async def stop(self) -> None:
-        """Stop checking."""
-        if self._task is not None:
-            self._task.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._task

@@ -30,6 +30,7 @@ from typing import Any, Protocol
 
 from sqlalchemy.orm import Session, sessionmaker
 
+from services.db.engine import DatabaseProbe
 from services.db.models import ExecutionRow
 from services.errors import QueueUnavailableError
 from services.jobs import store as jobs
@@ -279,7 +280,11 @@ def make_queue(
 
 
 class Reaper:
-    """Fails running jobs whose lease expired, every ``job_heartbeat_s`` (an asyncio task)."""
+    """Fails running jobs whose lease expired, every ``job_heartbeat_s`` (an asyncio task).
+
+    The same tick refreshes what ``/health`` reads: the database ``probe``
+    (:class:`services.db.engine.DatabaseProbe`) and the queue's state.
+    """
 
     def __init__(
         self,
@@ -287,9 +292,10 @@ class Reaper:
         sessions: sessionmaker[Session],
         queue: JobQueue | None = None,
         notify: Callable[[str], None] | None = None,
+        probe: DatabaseProbe | None = None,
     ) -> None:
         self.settings, self.sessions, self.queue = settings, sessions, queue
-        self.notify = notify
+        self.notify, self.probe = notify, probe
         self._task: asyncio.Task[None] | None = None
 
     def reap(self) -> list[str]:
@@ -307,6 +313,8 @@ class Reaper:
         while True:
             await asyncio.sleep(self.settings.job_heartbeat_s)
             try:
+                if self.probe is not None:
+                    await asyncio.to_thread(self.probe.check)
                 if self.queue is not None:
                     await asyncio.to_thread(self.queue.check)
                 failed = await asyncio.to_thread(self.reap)

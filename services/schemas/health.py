@@ -25,11 +25,14 @@ class HealthOut(BaseModel):
         }
     )
 
-    status: str
+    status: str = Field(description="ok, or degraded when the database did not answer.")
     version: str
     planners: list[str]
     default_planner: str
     database: str
+    database_error: str | None = Field(
+        default=None, description="Why the database's last check failed (null: it answered)."
+    )
     queue: dict[str, Any] = Field(
         default_factory=dict,
         description="Where executions are queued: kind local|rq|none, whether it is reachable.",

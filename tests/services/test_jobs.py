@@ -333,3 +333,26 @@ def test_the_list_of_executions_carries_each_jobs_stored_status(client: TestClie
     listed = {e["id"]: e for e in client.get("/executions").json()}
     assert listed[queued]["status"] == "queued" and listed[queued]["success"] is None
     assert listed[running]["status"] == "failed" and listed[running]["success"] is False
+
+
+def test_health_answers_from_the_last_database_check(client: TestClient) -> None:
+    """/health reads the probe the reaper refreshes; a database that does not answer: degraded."""
+    from services.local import free_port
+
+    app = client.app
+    assert isinstance(app, FastAPI)
+    probe = app.state.db_probe
+    assert client.get("/health").json()["database"] == "sqlite"
+    good = probe.engine
+    probe.engine = make_engine(f"postgresql+psycopg2://nobody@127.0.0.1:{free_port()}/none")
+    try:
+        assert probe.check() is False  # a real connection refused
+        r = client.get("/health")
+        assert r.status_code == 200, r.text  # no 5xx; the body says it
+        assert r.json()["status"] == "degraded"
+        assert "OperationalError" in r.json()["database_error"]
+    finally:
+        probe.engine.dispose()
+        probe.engine = good
+    assert probe.check() is True
+    assert client.get("/health").json()["status"] == "ok"
