@@ -19,16 +19,26 @@ Transports, by deployment:
   middle of a send leaves no lock held, unlike a pipe or a queue shared by
   the pool's processes.
 
-A message is the execution id (32 hex characters), nothing else.
+A message is JSON ``{"id": execution_id, "events": [...]}``: the events the
+sender has just committed, as the stream sends them
+(:func:`services.jobs.store.event_json`), or none (then the stream reads
+them). A stream sends pushed events only when they continue its numbering
+exactly (``seq`` = the last one sent + 1, without a gap); anything else (a
+gap, a lost or reordered message, a resumed stream) is read from the
+database, so the stream is the same as if it had read every event there,
+one hop sooner.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import hmac
+import json
 import logging
+import secrets
 import socket
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 log = logging.getLogger("services.jobs")
@@ -43,12 +53,46 @@ FALLBACK_POLL_S = 0.5
 #: Longest pause between two attempts to subscribe to Redis, seconds.
 MAX_RESUBSCRIBE_S = 5.0
 
+#: Largest datagram sent with its events (loopback takes 64 KiB); larger: the id only.
+MAX_DATAGRAM = 60_000
+
+#: Pushed events a waiter keeps before it forgets them (and reads the database instead).
+MAX_PUSHED = 1000
+
+Events = Sequence[Mapping[str, Any]]
+
+
+def encode(execution_id: str, events: Events = (), key: str = "") -> bytes:
+    """A notification as sent: JSON ``{"id", "events"}`` (and ``"key"`` over UDP)."""
+    body: dict[str, Any] = {"id": execution_id, "events": list(events)}
+    if key:
+        body["key"] = key
+    return json.dumps(body, separators=(",", ":")).encode()
+
+
+def decode(message: bytes | str, key: str = "") -> tuple[str, list[dict[str, Any]]]:
+    """``(execution_id, events)`` of a notification; ``("", [])`` for anything else,
+    or when it does not carry ``key`` (a datagram from another local process)."""
+    try:
+        body = json.loads(message)
+        if key and not hmac.compare_digest(str(body.get("key", "")), key):
+            return "", []
+        events = [
+            e
+            for e in body.get("events", [])
+            if isinstance(e, dict) and isinstance(e.get("seq"), int)
+        ]
+        return str(body["id"]), events
+    except (ValueError, TypeError, KeyError, AttributeError):
+        return "", []
+
 
 class Notifier(Protocol):
     """What a worker (or the API) calls after committing events of an execution."""
 
-    def notify(self, execution_id: str) -> None:
-        """Say that ``execution_id`` has news (never raises, never blocks for long)."""
+    def notify(self, execution_id: str, events: Events = ()) -> None:
+        """Say that ``execution_id`` has news, the committed ``events`` if given
+        (never raises, never blocks for long)."""
 
     def close(self) -> None:
         """Release the connection."""
@@ -57,24 +101,33 @@ class Notifier(Protocol):
 class NullNotifier:
     """No one to tell (the waiters poll at :data:`FALLBACK_POLL_S`)."""
 
-    def notify(self, execution_id: str) -> None:
+    def notify(self, execution_id: str, events: Events = ()) -> None:
         return None
 
     def close(self) -> None:
         return None
 
 
+#: Where embedded workers send their datagrams: host, port, and the key that proves
+#: a datagram comes from a worker the API process started (not any local process).
+UdpAddress = tuple[str, int, str]
+
+
 class UdpNotifier:
     """A datagram per notification to the API process's :class:`EventHub` on loopback."""
 
-    def __init__(self, address: tuple[str, int]) -> None:
-        self.address = address
+    def __init__(self, address: UdpAddress) -> None:
+        host, port, self.key = address
+        self.address = (host, port)
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.setblocking(False)
 
-    def notify(self, execution_id: str) -> None:
+    def notify(self, execution_id: str, events: Events = ()) -> None:
+        message = encode(execution_id, events, self.key)
+        if len(message) > MAX_DATAGRAM:
+            message = encode(execution_id, (), self.key)
         with contextlib.suppress(OSError):  # full buffer, API gone: the waiters poll
-            self._sock.sendto(execution_id.encode("ascii", "replace"), self.address)
+            self._sock.sendto(message, self.address)
 
     def close(self) -> None:
         self._sock.close()
@@ -88,11 +141,11 @@ class RedisNotifier:
 
         self._redis = Redis.from_url(url, socket_connect_timeout=1, socket_timeout=1)
 
-    def notify(self, execution_id: str) -> None:
+    def notify(self, execution_id: str, events: Events = ()) -> None:
         from redis.exceptions import RedisError
 
         try:
-            self._redis.publish(CHANNEL, execution_id)
+            self._redis.publish(CHANNEL, encode(execution_id, events))
         except RedisError:  # the broker is away: the waiters poll
             log.debug("notification of %s not published", execution_id, exc_info=True)
 
@@ -100,7 +153,7 @@ class RedisNotifier:
         self._redis.close()
 
 
-def make_notifier(broker_url: str | None, address: tuple[str, int] | None) -> Notifier:
+def make_notifier(broker_url: str | None, address: UdpAddress | None) -> Notifier:
     """The worker-side notifier: Redis with a broker, UDP to ``address`` without."""
     if broker_url:
         return RedisNotifier(broker_url)
@@ -110,11 +163,13 @@ def make_notifier(broker_url: str | None, address: tuple[str, int] | None) -> No
 
 
 class _Datagrams(asyncio.DatagramProtocol):
-    def __init__(self, wake: Callable[[str], None]) -> None:
-        self.wake = wake
+    def __init__(self, wake: Callable[[str, Events], None], key: str) -> None:
+        self.wake, self.key = wake, key
 
     def datagram_received(self, data: bytes, addr: Any) -> None:
-        self.wake(data.decode("ascii", "replace"))
+        execution_id, events = decode(data, self.key)
+        if execution_id:
+            self.wake(execution_id, events)
 
 
 class EventHub:
@@ -132,8 +187,9 @@ class EventHub:
 
     def __init__(self, redis_url: str | None = None) -> None:
         self.redis_url = redis_url
-        self.address: tuple[str, int] | None = None
-        self._waiters: dict[str, set[asyncio.Event]] = {}
+        self.address: UdpAddress | None = None
+        self._key = secrets.token_hex(16)
+        self._waiters: dict[str, set[_Waiter]] = {}
         self._transport: asyncio.DatagramTransport | None = None
         self._task: asyncio.Task[None] | None = None
         self._publisher: Notifier = NullNotifier()
@@ -141,11 +197,11 @@ class EventHub:
         self.received = 0
 
     # -- the loop's side ------------------------------------------------------------
-    def wake(self, execution_id: str) -> None:
-        """Wake every waiter of ``execution_id`` (on the event loop)."""
+    def wake(self, execution_id: str, events: Events = ()) -> None:
+        """Wake every waiter of ``execution_id``, handing it ``events`` (on the event loop)."""
         self.received += 1
-        for event in self._waiters.get(execution_id, ()):
-            event.set()
+        for waiter in self._waiters.get(execution_id, ()):
+            waiter.push(events)
 
     def waiter(self, execution_id: str) -> _Waiter:
         """A waiter for ``execution_id``'s news (``with hub.waiter(id) as w: await w.wait()``)."""
@@ -172,11 +228,11 @@ class EventHub:
             self._task = loop.create_task(self._subscribe())
             return
         transport, _ = await loop.create_datagram_endpoint(
-            lambda: _Datagrams(self.wake), local_addr=("127.0.0.1", 0)
+            lambda: _Datagrams(self.wake, self._key), local_addr=("127.0.0.1", 0)
         )
         self._transport = transport
         host, port = transport.get_extra_info("sockname")[:2]
-        self.address = (str(host), int(port))
+        self.address = (str(host), int(port), self._key)
 
     async def _subscribe(self) -> None:
         from redis.asyncio import Redis
@@ -192,8 +248,7 @@ class EventHub:
                     pause = 0.5
                     async for message in pubsub.listen():
                         if message.get("type") == "message":
-                            data = message["data"]
-                            self.wake(data.decode() if isinstance(data, bytes) else str(data))
+                            self.wake(*decode(message["data"]))
             except (RedisError, OSError) as exc:
                 log.warning("event notifications: Redis away (%s); streams poll meanwhile", exc)
             finally:
@@ -219,21 +274,46 @@ class _Waiter:
     def __init__(self, hub: EventHub, execution_id: str) -> None:
         self.hub, self.execution_id = hub, execution_id
         self.event = asyncio.Event()
+        self._pushed: list[dict[str, Any]] = []
 
     def __enter__(self) -> _Waiter:
-        self.hub._waiters.setdefault(self.execution_id, set()).add(self.event)
+        self.hub._waiters.setdefault(self.execution_id, set()).add(self)
         return self
 
     def __exit__(self, *exc: object) -> None:
         waiters = self.hub._waiters.get(self.execution_id)
         if waiters is not None:
-            waiters.discard(self.event)
+            waiters.discard(self)
             if not waiters:
                 del self.hub._waiters[self.execution_id]
+
+    def push(self, events: Events) -> None:
+        """News: keep ``events`` (up to :data:`MAX_PUSHED`) and wake the wait."""
+        if len(self._pushed) + len(events) > MAX_PUSHED:
+            self._pushed.clear()  # too many unread: the database has them all
+        else:
+            self._pushed.extend(dict(e) for e in events)
+        self.event.set()
 
     def clear(self) -> None:
         """Forget the news seen so far (call before reading the database)."""
         self.event.clear()
+
+    def take(self, after: int) -> list[dict[str, Any]] | None:
+        """The pushed events that continue a stream at ``after`` (None: read the database).
+
+        Events numbered at most ``after`` (sent already) are dropped; the rest
+        are returned only if they run ``after + 1, after + 2, ...`` without a gap.
+        """
+        pushed = sorted(
+            {int(e["seq"]): e for e in self._pushed if int(e.get("seq", 0)) > after}.items()
+        )
+        self._pushed.clear()
+        if not pushed:
+            return None
+        if [seq for seq, _ in pushed] != list(range(after + 1, after + 1 + len(pushed))):
+            return None
+        return [e for _, e in pushed]
 
     async def wait(self, timeout_s: float = FALLBACK_POLL_S) -> bool:
         """Until news arrives (True) or ``timeout_s`` passed (False)."""
@@ -250,6 +330,9 @@ __all__ = [
     "Notifier",
     "NullNotifier",
     "RedisNotifier",
+    "UdpAddress",
     "UdpNotifier",
+    "decode",
+    "encode",
     "make_notifier",
 ]

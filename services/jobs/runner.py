@@ -52,7 +52,7 @@ from services.execution import (
 from services.images import encode_png
 from services.jobs import store as jobs
 from services.jobs.model import EventType, JobStatus
-from services.jobs.notify import Notifier, NullNotifier, make_notifier
+from services.jobs.notify import Notifier, NullNotifier, UdpAddress, make_notifier
 from services.jobs.recorder import VideoRecorder, h264_encoder
 from services.scenes import LiveScene, SceneRegistry, sim_state, spec_from_json
 from services.settings import Settings
@@ -88,7 +88,7 @@ class WorkerContext:
         cls,
         settings: Settings,
         name: str | None = None,
-        notify_address: tuple[str, int] | None = None,
+        notify_address: UdpAddress | None = None,
     ) -> WorkerContext:
         """Connect to the database and prepare an empty scene registry."""
         engine = make_engine(settings.database_url)
@@ -140,7 +140,7 @@ def lower_priority(niceness: int, batch: bool = True) -> None:
 def init_process(
     settings: Settings | None = None,
     name: str | None = None,
-    notify_address: tuple[str, int] | None = None,
+    notify_address: UdpAddress | None = None,
 ) -> None:
     """Set up this process as a worker (the embedded pool's initializer, ``vsl-sp worker``).
 
@@ -220,12 +220,12 @@ class JobHooks:
     def emit(self, kind: EventType, data: Mapping[str, Any]) -> None:
         """Store one event with the current progress (one committed transaction)."""
         with self.ctx.sessions() as db:
-            jobs.append_event(db, self.execution_id, kind, data)
+            event = jobs.event_json(jobs.append_event(db, self.execution_id, kind, data))
             row = db.get(ExecutionRow, self.execution_id)
             if row is not None:
                 row.progress = self.progress.as_json()
             db.commit()
-        self.ctx.notifier.notify(self.execution_id)
+        self.ctx.notifier.notify(self.execution_id, [event])
 
     def attach(self, sim: Any, robot: Any) -> None:
         self.progress.control_dt = float(robot.control_dt)
@@ -382,9 +382,10 @@ def run_execution(ctx: WorkerContext, execution_id: str) -> str:
             db.rollback()
             row = db.get(ExecutionRow, execution_id)
             return "missing" if row is None else row.status
-        jobs.append_event(db, execution_id, EventType.STARTED, {"worker": ctx.name})
+        started = jobs.append_event(db, execution_id, EventType.STARTED, {"worker": ctx.name})
+        event = jobs.event_json(started)
         db.commit()
-        ctx.notifier.notify(execution_id)
+        ctx.notifier.notify(execution_id, [event])
         row = db.get(ExecutionRow, execution_id)
         assert row is not None
     cancel = threading.Event()

@@ -11,15 +11,16 @@ from __future__ import annotations
 import json
 import re
 import time
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Mapping
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
 
 from services import store
 from services.codec import iso_utc, plan_steps_from_json
-from services.db.models import ExecutionEventRow, ExecutionRow
+from services.db.models import ExecutionRow
 from services.errors import ConflictError
 from services.execution import check_feasible, primitive_library
 from services.jobs import store as jobs
@@ -198,6 +199,7 @@ async def wait_until_finished(
             if is_finished(row) or left <= 0:
                 return row
             await news.wait(min(FALLBACK_POLL_S, left))
+            news.take(0)  # the pushed events themselves are not needed here
 
 
 # ----------------------------------------------------------------------------- cancel
@@ -234,11 +236,11 @@ def cancel_execution(db: Session, hub: EventHub, execution_id: str) -> Execution
 
 
 # ----------------------------------------------------------------------------- events
-def format_event(event: ExecutionEventRow) -> bytes:
-    """One Server-Sent Event: ``id``, ``event`` and a one-line JSON ``data``."""
-    data = {"seq": event.seq, "type": event.type, "at": iso_utc(event.created_at), **event.data}
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
-    return f"id: {event.seq}\nevent: {event.type}\ndata: {text}\n\n".encode()
+def format_event(event: Mapping[str, Any]) -> bytes:
+    """One Server-Sent Event: ``id``, ``event`` and a one-line JSON ``data``
+    (``event`` is :func:`services.jobs.store.event_json` of a stored event)."""
+    text = json.dumps(event, separators=(",", ":"), allow_nan=False)
+    return f"id: {event['seq']}\nevent: {event['type']}\ndata: {text}\n\n".encode()
 
 
 def last_event_id(header: str | None, query: int | None) -> int:
@@ -259,9 +261,10 @@ def last_event_id(header: str | None, query: int | None) -> int:
 
 def _events_after(
     sessions: sessionmaker[Session], execution_id: str, after: int
-) -> tuple[list[ExecutionEventRow], bool]:
+) -> tuple[list[dict[str, Any]], bool]:
     with sessions() as db:
-        rows = list(jobs.events_after(db, execution_id, after, EVENTS_PER_READ))
+        stored = jobs.events_after(db, execution_id, after, EVENTS_PER_READ)
+        rows = [jobs.event_json(e) for e in stored]
         row = db.get(ExecutionRow, execution_id)
         return rows, row is None or is_finished(row)
 
@@ -274,31 +277,39 @@ async def event_stream(
     The events are read from the database (the source of truth, so any API
     process serves any stream and ``Last-Event-ID`` resumes anywhere) when
     the worker notifies that it stored some (:mod:`services.jobs.notify`),
-    and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`. A
-    finished job's stream replays the stored events and closes.
+    and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`; events
+    the notification carries are sent without that read when they continue
+    the stream's numbering exactly. A finished job's stream replays the
+    stored events and closes.
     """
     yield b"retry: 1000\n\n"
     last_sent = time.monotonic()
     terminal = {str(e) for e in TERMINAL_EVENTS}
+    pushed: list[dict[str, Any]] | None = None
     with hub.waiter(execution_id) as news:
         while True:
             news.clear()  # before the read: news stored during it wakes the next wait
-            rows, finished = await run_in_threadpool(
-                _events_after, sessions, execution_id, after
-            )
+            if pushed is not None:  # committed, and next in line: no read needed
+                rows, finished = pushed, False
+            else:
+                rows, finished = await run_in_threadpool(
+                    _events_after, sessions, execution_id, after
+                )
             for event in rows:
                 yield format_event(event)
-                after = event.seq
+                after = int(event["seq"])
                 last_sent = time.monotonic()
-                if event.type in terminal:
+                if event["type"] in terminal:
                     return
             if finished and not rows:
                 return
             if time.monotonic() - last_sent > KEEPALIVE_S:
                 yield b": keepalive\n\n"
                 last_sent = time.monotonic()
-            if len(rows) < EVENTS_PER_READ:  # else more are stored: read on at once
+            pushed = news.take(after)
+            if pushed is None and len(rows) < EVENTS_PER_READ:  # else more: read on at once
                 await news.wait(FALLBACK_POLL_S)
+                pushed = news.take(after)
 
 
 def check_stream(db: Session, execution_id: str) -> None:

@@ -18,6 +18,7 @@ from sqlalchemy import func, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from services.codec import iso_utc
 from services.db.models import ExecutionEventRow, ExecutionRow, utcnow
 from services.errors import ConflictError
 from services.jobs.model import EventType, JobStatus
@@ -90,17 +91,23 @@ def delete_job(db: Session, execution_id: str) -> None:
 # ---------------------------------------------------------------------------- events
 def append_event(
     db: Session, execution_id: str, kind: EventType | str, data: Mapping[str, Any]
-) -> int:
-    """Append an event to the execution's stream; returns its number (1, 2, ...)."""
+) -> ExecutionEventRow:
+    """Append an event to the execution's stream (numbered 1, 2, ...); the stored row."""
     last = db.scalar(
         select(func.max(ExecutionEventRow.seq)).where(
             ExecutionEventRow.execution_id == execution_id
         )
     )
     seq = int(last or 0) + 1
-    db.add(ExecutionEventRow(execution_id=execution_id, seq=seq, type=str(kind), data=dict(data)))
+    row = ExecutionEventRow(execution_id=execution_id, seq=seq, type=str(kind), data=dict(data))
+    db.add(row)
     db.flush()
-    return seq
+    return row
+
+
+def event_json(event: ExecutionEventRow) -> dict[str, Any]:
+    """An event as its stream carries it: ``seq``, ``type``, ``at`` and its data."""
+    return {"seq": event.seq, "type": event.type, "at": iso_utc(event.created_at), **event.data}
 
 
 def events_after(
@@ -227,6 +234,7 @@ __all__ = [
     "append_event",
     "claim",
     "delete_job",
+    "event_json",
     "events_after",
     "finish",
     "heartbeat",

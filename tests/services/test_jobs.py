@@ -356,3 +356,39 @@ def test_health_answers_from_the_last_database_check(client: TestClient) -> None
         probe.engine = good
     assert probe.check() is True
     assert client.get("/health").json()["status"] == "ok"
+
+
+def test_pushed_events_are_used_only_when_they_continue_the_stream() -> None:
+    """A notification's events skip the database read only without a gap; a datagram
+    without the hub's key (another local process) is dropped."""
+    import asyncio
+
+    from services.jobs.notify import EventHub, UdpNotifier, decode, encode
+
+    async def run() -> None:
+        hub = EventHub()
+        await hub.start()
+        assert hub.address is not None
+        try:
+            with hub.waiter("e1") as w:
+                hub.wake("e1", [{"seq": 3, "type": "x"}, {"seq": 2, "type": "x"}])
+                assert [e["seq"] for e in w.take(1) or []] == [2, 3]  # reordered: sorted
+                hub.wake("e1", [{"seq": 2, "type": "x"}, {"seq": 4, "type": "x"}])
+                assert w.take(1) is None  # a gap (3 is missing): read the database
+                hub.wake("e1", [{"seq": 1, "type": "x"}])
+                assert w.take(1) is None  # only what was sent already
+                w.clear()
+                UdpNotifier(hub.address).notify("e1", [{"seq": 2, "type": "sub_action"}])
+                assert await w.wait(5.0)
+                assert [e["type"] for e in w.take(1) or []] == ["sub_action"]
+                w.clear()
+                forged = UdpNotifier((hub.address[0], hub.address[1], "not-the-key"))
+                forged.notify("e1", [{"seq": 2, "type": "forged"}])
+                assert not await w.wait(0.3)
+        finally:
+            await hub.stop()
+
+    asyncio.run(run())
+    assert decode(encode("e2", [{"seq": 1}], "k"), "k") == ("e2", [{"seq": 1}])
+    assert decode(encode("e2", [{"seq": 1}], "k"), "other") == ("", [])
+    assert decode(b"not json") == ("", [])
