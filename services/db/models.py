@@ -197,7 +197,7 @@ class ExecutionRow(Base):
 
     __tablename__ = "executions"
     __table_args__ = (
-        # at most one queued or running execution per scene (revision 0007): of two
+        # at most one queued or running execution per scene (revision 0008): of two
         # racing starts, the second insert fails and is answered 409
         Index(
             ACTIVE_EXECUTION_INDEX,

@@ -7,8 +7,8 @@ Executions that are already active twice on one scene (stored before this
 revision) keep the oldest; the others are failed, saying why, so the index
 can be built.
 
-Revision ID: 0007
-Revises: 0006
+Revision ID: 0008
+Revises: 0007
 Create Date: 2026-12-17 13:20:00
 """
 
@@ -19,15 +19,15 @@ from datetime import UTC, datetime
 import sqlalchemy as sa
 from alembic import op
 
-revision = "0007"
-down_revision = "0006"
+revision = "0008"
+down_revision = "0007"
 branch_labels = None
 depends_on = None
 
 INDEX = "uq_executions_active_scene"
 WHERE = "status IN ('queued', 'running')"
 REASON = (
-    "failed by the migration to one active execution per scene (revision 0007): "
+    "failed by the migration to one active execution per scene (revision 0008): "
     "another execution of the scene was queued or running"
 )
 
