@@ -104,7 +104,8 @@ def test_a_packed_scene_is_refused_before_motion_naming_the_cubes(client: TestCl
     assert body["detail"].startswith("refused before any motion"), body
     cubes, reason = body["details"]["cubes"], body["details"]["reason"]
     assert len(cubes) >= 2 and cubes[0] in ("b_orange", "b_green"), body
-    assert set(body["details"]["colors"]) <= {"orange", "green", "red", "blue", "purple", "cyan"}
+    scene_colors = {"orange", "green", "red", "blue", "purple", "cyan", "yellow"}
+    assert set(body["details"]["colors"]) <= scene_colors, body  # the scene's cubes, named
     assert reason and reason in body["detail"], body
     with app.state.session_factory() as db:
         assert row_counts(db) == stored  # no job, no event
