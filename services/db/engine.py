@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import importlib.util
+import logging
+import time
 from typing import Any
 
-from sqlalchemy import URL, Engine, create_engine, event
+from sqlalchemy import URL, Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -53,3 +55,35 @@ def make_engine(url: str) -> Engine:
 def make_session_factory(engine: Engine) -> sessionmaker[Session]:
     """Sessions that keep loaded objects usable after commit."""
     return sessionmaker(bind=engine, expire_on_commit=False, autoflush=True)
+
+
+class DatabaseProbe:
+    """Whether the database answers, as of its last check (made off the request path).
+
+    ``GET /health`` reads :attr:`ok` and :meth:`age_s` (no query, no thread: it
+    answers at once however busy the database or the machine is); the
+    service's periodic housekeeping (:class:`services.jobs.queue.Reaper`, every
+    ``job_heartbeat_s``) calls :meth:`check` in a worker thread.
+    """
+
+    def __init__(self, engine: Engine, interval_s: float = 1.0) -> None:
+        self.engine, self.interval_s = engine, interval_s
+        self.ok: bool | None = None
+        self.error: str | None = None
+        self.checked_at = 0.0
+
+    def check(self) -> bool:
+        """Run ``SELECT 1`` now (blocks); remember and return whether it answered."""
+        try:
+            with self.engine.connect() as conn:
+                conn.execute(text("SELECT 1"))
+            self.ok, self.error = True, None
+        except Exception as exc:  # any failure to answer is "unreachable"
+            self.ok, self.error = False, f"{type(exc).__name__}: {str(exc)[:200]}"
+            logging.getLogger("services").warning("the database does not answer: %s", exc)
+        self.checked_at = time.monotonic()
+        return self.ok
+
+    def age_s(self) -> float:
+        """Seconds since the last check."""
+        return time.monotonic() - self.checked_at

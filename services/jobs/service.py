@@ -8,26 +8,27 @@ again and the request stores nothing.
 
 from __future__ import annotations
 
-import asyncio
 import json
 import re
 import time
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Mapping
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
 
 from services import store
-from services.codec import iso_utc
-from services.db.models import ExecutionEventRow, ExecutionRow
+from services.codec import iso_utc, plan_steps_from_json
+from services.db.models import ExecutionRow
 from services.errors import ConflictError
-from services.execution import primitive_library
+from services.execution import check_feasible, primitive_library
 from services.jobs import store as jobs
 from services.jobs.model import TERMINAL_EVENTS, EventType, JobStatus
+from services.jobs.notify import FALLBACK_POLL_S, EventHub
 from services.jobs.queue import JobQueue, QueueUnavailableError
 from services.jobs.runner import execution_dir
-from services.scenes import check_camera
+from services.scenes import SceneRegistry, check_camera, live_scene
 from services.schemas.executions import (
     ExecutionCreate,
     ExecutionOut,
@@ -36,13 +37,14 @@ from services.schemas.executions import (
     VideoOut,
 )
 from services.settings import Settings
+from services.vsl import stored_domain
 from vsl_sp.errors import InvalidInputError, NotFoundError
-
-#: How often a waiting request or an event stream looks for news, seconds.
-POLL_S = 0.025
 
 #: A comment line sent on an idle event stream this often, seconds (keeps proxies open).
 KEEPALIVE_S = 15.0
+
+#: Most events one read of a stream takes from the database.
+EVENTS_PER_READ = 500
 
 _PREFER_WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*\"?([^\s,;\"]+)\"?", re.IGNORECASE)
 
@@ -93,30 +95,46 @@ def is_finished(row: ExecutionRow) -> bool:
 
 # ------------------------------------------------------------------------------ start
 def start_execution(
-    db: Session, queue: JobQueue, plan_id: str, body: ExecutionCreate
+    db: Session, queue: JobQueue, scenes: SceneRegistry, plan_id: str, body: ExecutionCreate
 ) -> ExecutionRow:
     """Check the request, store the queued job, commit, and hand it to the queue.
+
+    The scene as stored is checked first with the executor's own feasibility
+    check (:func:`services.execution.check_feasible`, on this process's live
+    scene): a plan the arm could not carry out is refused before it is queued.
 
     Raises
     ------
     NotFoundError
         Unknown plan or scene.
     ConflictError
-        The primitives are not learned yet, or the scene has an execution queued or running.
+        The primitives are not learned yet, or the scene has an execution queued
+        or running (also when another start on the scene wins a race: the database
+        holds at most one active execution per scene).
+    InfeasibleSceneError
+        ``infeasible_scene`` (422): the refinement finds no way to carry the plan
+        out in the scene (the details name the cubes and the reason).
     QueueUnavailableError
         The queue cannot be reached (nothing is stored).
     """
     plan = store.get_plan(db, plan_id)
-    store.get_scene(db, body.scene_id)
+    scene = store.get_scene(db, body.scene_id)
     # by default the executor perceives with the camera the plan was made from
     camera = check_camera(body.camera or (plan.details or {}).get("camera", "overhead"))
-    primitive_library({r.name: r.dmp for r in store.list_skills(db)})
-    busy = jobs.active_on_scene(db, body.scene_id)
+    library = primitive_library({r.name: r.dmp for r in store.list_skills(db)})
+    busy = jobs.active_on_scene(db, scene.id)
     if busy is not None:
-        raise ConflictError(
-            f"the scene has an execution {busy.status} ({busy.id}); wait for it to end or "
-            f"cancel it (POST /executions/{busy.id}/cancel)",
-            details={"execution_id": busy.id, "status": busy.status},
+        raise jobs.scene_busy(busy)
+    task = store.task_model(store.get_task_row(db, plan.task_id))
+    if task is not None:
+        check_feasible(
+            live_scene(db, scenes, scene.id),
+            library,
+            stored_domain(db).models,
+            task,
+            plan_steps_from_json(plan.actions),
+            camera=camera,
+            use_order=plan.use_order,
         )
     row = jobs.add_job(
         db, plan.id, body.scene_id, camera=camera, record_video=body.record_video
@@ -165,19 +183,27 @@ def load(sessions: sessionmaker[Session], execution_id: str) -> ExecutionRow:
 
 
 async def wait_until_finished(
-    sessions: sessionmaker[Session], execution_id: str, timeout_s: float
+    sessions: sessionmaker[Session], hub: EventHub, execution_id: str, timeout_s: float
 ) -> ExecutionRow:
-    """The job once it has ended, or as it is after ``timeout_s`` seconds."""
+    """The job once it has ended, or as it is after ``timeout_s`` seconds.
+
+    Reads the database when the job's events are notified (its terminal event
+    among them), and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`.
+    """
     deadline = time.monotonic() + timeout_s
-    while True:
-        row = await run_in_threadpool(load, sessions, execution_id)
-        if is_finished(row) or time.monotonic() >= deadline:
-            return row
-        await asyncio.sleep(min(POLL_S * 4, max(0.0, deadline - time.monotonic())))
+    with hub.waiter(execution_id) as news:
+        while True:
+            news.clear()
+            row = await run_in_threadpool(load, sessions, execution_id)
+            left = deadline - time.monotonic()
+            if is_finished(row) or left <= 0:
+                return row
+            await news.wait(min(FALLBACK_POLL_S, left))
+            news.take(0)  # the pushed events themselves are not needed here
 
 
 # ----------------------------------------------------------------------------- cancel
-def cancel_execution(db: Session, execution_id: str) -> ExecutionRow:
+def cancel_execution(db: Session, hub: EventHub, execution_id: str) -> ExecutionRow:
     """Cancel a queued job now, or ask its worker to stop the arm at the next control step.
 
     Raises
@@ -196,6 +222,7 @@ def cancel_execution(db: Session, execution_id: str) -> ExecutionRow:
         report=None,
     ):
         db.commit()
+        hub.publish(execution_id)  # its streams end with the cancelled event
     elif not jobs.request_cancel(db, execution_id):
         db.refresh(row)
         raise ConflictError(
@@ -209,11 +236,11 @@ def cancel_execution(db: Session, execution_id: str) -> ExecutionRow:
 
 
 # ----------------------------------------------------------------------------- events
-def format_event(event: ExecutionEventRow) -> bytes:
-    """One Server-Sent Event: ``id``, ``event`` and a one-line JSON ``data``."""
-    data = {"seq": event.seq, "type": event.type, "at": iso_utc(event.created_at), **event.data}
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
-    return f"id: {event.seq}\nevent: {event.type}\ndata: {text}\n\n".encode()
+def format_event(event: Mapping[str, Any]) -> bytes:
+    """One Server-Sent Event: ``id``, ``event`` and a one-line JSON ``data``
+    (``event`` is :func:`services.jobs.store.event_json` of a stored event)."""
+    text = json.dumps(event, separators=(",", ":"), allow_nan=False)
+    return f"id: {event['seq']}\nevent: {event['type']}\ndata: {text}\n\n".encode()
 
 
 def last_event_id(header: str | None, query: int | None) -> int:
@@ -234,38 +261,55 @@ def last_event_id(header: str | None, query: int | None) -> int:
 
 def _events_after(
     sessions: sessionmaker[Session], execution_id: str, after: int
-) -> tuple[list[ExecutionEventRow], bool]:
+) -> tuple[list[dict[str, Any]], bool]:
     with sessions() as db:
-        rows = list(jobs.events_after(db, execution_id, after))
+        stored = jobs.events_after(db, execution_id, after, EVENTS_PER_READ)
+        rows = [jobs.event_json(e) for e in stored]
         row = db.get(ExecutionRow, execution_id)
         return rows, row is None or is_finished(row)
 
 
 async def event_stream(
-    sessions: sessionmaker[Session], execution_id: str, after: int
+    sessions: sessionmaker[Session], hub: EventHub, execution_id: str, after: int
 ) -> AsyncIterator[bytes]:
     """The job's events numbered above ``after``, live, until the terminal event.
 
-    A finished job's stream replays the stored events and closes.
+    The events are read from the database (the source of truth, so any API
+    process serves any stream and ``Last-Event-ID`` resumes anywhere) when
+    the worker notifies that it stored some (:mod:`services.jobs.notify`),
+    and at least every :data:`~services.jobs.notify.FALLBACK_POLL_S`; events
+    the notification carries are sent without that read when they continue
+    the stream's numbering exactly. A finished job's stream replays the
+    stored events and closes.
     """
     yield b"retry: 1000\n\n"
     last_sent = time.monotonic()
     terminal = {str(e) for e in TERMINAL_EVENTS}
-    while True:
-        rows, finished = await run_in_threadpool(_events_after, sessions, execution_id, after)
-        for event in rows:
-            yield format_event(event)
-            after = event.seq
-            last_sent = time.monotonic()
-            if event.type in terminal:
+    pushed: list[dict[str, Any]] | None = None
+    with hub.waiter(execution_id) as news:
+        while True:
+            news.clear()  # before the read: news stored during it wakes the next wait
+            if pushed is not None:  # committed, and next in line: no read needed
+                rows, finished = pushed, False
+            else:
+                rows, finished = await run_in_threadpool(
+                    _events_after, sessions, execution_id, after
+                )
+            for event in rows:
+                yield format_event(event)
+                after = int(event["seq"])
+                last_sent = time.monotonic()
+                if event["type"] in terminal:
+                    return
+            if finished and not rows:
                 return
-        if finished and not rows:
-            return
-        if time.monotonic() - last_sent > KEEPALIVE_S:
-            yield b": keepalive\n\n"
-            last_sent = time.monotonic()
-        if not rows:
-            await asyncio.sleep(POLL_S)
+            if time.monotonic() - last_sent > KEEPALIVE_S:
+                yield b": keepalive\n\n"
+                last_sent = time.monotonic()
+            pushed = news.take(after)
+            if pushed is None and len(rows) < EVENTS_PER_READ:  # else more: read on at once
+                await news.wait(FALLBACK_POLL_S)
+                pushed = news.take(after)
 
 
 def check_stream(db: Session, execution_id: str) -> None:
@@ -319,7 +363,7 @@ def keyframe_file(
 
 
 __all__ = [
-    "POLL_S",
+    "EVENTS_PER_READ",
     "cancel_execution",
     "check_stream",
     "event_stream",

@@ -15,9 +15,12 @@ from datetime import datetime, timedelta
 from typing import Any
 
 from sqlalchemy import func, select, update
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from services.codec import iso_utc
 from services.db.models import ExecutionEventRow, ExecutionRow, utcnow
+from services.errors import ConflictError
 from services.jobs.model import EventType, JobStatus
 
 #: Statuses of a job that is not finished.
@@ -27,7 +30,18 @@ ACTIVE: tuple[str, ...] = (JobStatus.QUEUED.value, JobStatus.RUNNING.value)
 def add_job(
     db: Session, plan_id: str, scene_id: str, *, camera: str, record_video: bool
 ) -> ExecutionRow:
-    """Store a new queued execution and its ``queued`` event (seq 1)."""
+    """Store a new queued execution and its ``queued`` event (seq 1).
+
+    Raises
+    ------
+    ConflictError
+        The scene has an execution queued or running (the database's unique
+        partial index decides, so of two racing starts exactly one is stored;
+        the session is rolled back).
+    """
+    busy = active_on_scene(db, scene_id)
+    if busy is not None:
+        raise scene_busy(busy)
     row = ExecutionRow(
         plan_id=plan_id,
         scene_id=scene_id,
@@ -37,7 +51,12 @@ def add_job(
         progress={},
     )
     db.add(row)
-    db.flush()
+    try:
+        db.flush()
+    except IntegrityError:  # another start inserted first, since the look above
+        db.rollback()
+        busy = active_on_scene(db, scene_id)
+        raise scene_busy(busy) from None
     append_event(db, row.id, EventType.QUEUED, {"plan_id": plan_id, "scene_id": scene_id})
     return row
 
@@ -48,6 +67,17 @@ def active_on_scene(db: Session, scene_id: str) -> ExecutionRow | None:
         ExecutionRow.scene_id == scene_id, ExecutionRow.status.in_(ACTIVE)
     )
     return db.scalars(stmt.limit(1)).first()
+
+
+def scene_busy(busy: ExecutionRow | None) -> ConflictError:
+    """The 409 of a start on a scene that has an execution queued or running (``busy``)."""
+    if busy is None:  # it ended between the failed insert and this look
+        return ConflictError("another execution of the scene was started at the same moment")
+    return ConflictError(
+        f"the scene has an execution {busy.status} ({busy.id}); wait for it to end or "
+        f"cancel it (POST /executions/{busy.id}/cancel)",
+        details={"execution_id": busy.id, "status": busy.status},
+    )
 
 
 def delete_job(db: Session, execution_id: str) -> None:
@@ -61,17 +91,23 @@ def delete_job(db: Session, execution_id: str) -> None:
 # ---------------------------------------------------------------------------- events
 def append_event(
     db: Session, execution_id: str, kind: EventType | str, data: Mapping[str, Any]
-) -> int:
-    """Append an event to the execution's stream; returns its number (1, 2, ...)."""
+) -> ExecutionEventRow:
+    """Append an event to the execution's stream (numbered 1, 2, ...); the stored row."""
     last = db.scalar(
         select(func.max(ExecutionEventRow.seq)).where(
             ExecutionEventRow.execution_id == execution_id
         )
     )
     seq = int(last or 0) + 1
-    db.add(ExecutionEventRow(execution_id=execution_id, seq=seq, type=str(kind), data=dict(data)))
+    row = ExecutionEventRow(execution_id=execution_id, seq=seq, type=str(kind), data=dict(data))
+    db.add(row)
     db.flush()
-    return seq
+    return row
+
+
+def event_json(event: ExecutionEventRow) -> dict[str, Any]:
+    """An event as its stream carries it: ``seq``, ``type``, ``at`` and its data."""
+    return {"seq": event.seq, "type": event.type, "at": iso_utc(event.created_at), **event.data}
 
 
 def events_after(
@@ -198,9 +234,11 @@ __all__ = [
     "append_event",
     "claim",
     "delete_job",
+    "event_json",
     "events_after",
     "finish",
     "heartbeat",
     "lost_jobs",
     "request_cancel",
+    "scene_busy",
 ]
