@@ -6,6 +6,7 @@ measured by ``bench/planning.py --parallel``.
 
 from __future__ import annotations
 
+import doctest
 import os
 import threading
 import time
@@ -23,6 +24,7 @@ from vsl_sp.planning import (
     scheduling_policy,
     set_scheduling_policy,
 )
+from vsl_sp.planning.planners import _schedule
 from vsl_sp.planning.planners._schedule import default_slots
 from vsl_sp.symbols import TaskGoal, TaskModel, Zone
 
@@ -119,3 +121,9 @@ def test_a_heavy_plan_waits_for_a_slot_and_a_quick_one_never_does(task, tmp_path
     assert results["blocker"].status is PlanStatus.SOLVED
     # The slot is free again.
     assert plan(task, "heavy", 30, external=registry).status is PlanStatus.SOLVED
+
+
+def test_doctests() -> None:
+    result = doctest.testmod(_schedule)
+    assert result.attempted > 0
+    assert result.failed == 0

@@ -81,6 +81,7 @@ from vsl_sp.planning.planners._schedule import (
     policy_from_env,
     scheduling_policy,
     set_scheduling_policy,
+    up_engine_name,
 )
 from vsl_sp.planning.planners._up_engine import is_up_planner, solve_up_engine, up_planner_names
 from vsl_sp.planning.problem import PlanningTask
@@ -203,7 +204,7 @@ def plan(
     start = time.perf_counter()
     registry = dict(external or {})
     timings: dict[str, float] = {}
-    name = planner[3:] if planner.startswith("up:") else planner
+    name = up_engine_name(planner)
     if planner not in registry and planner != DEFAULT_PLANNER and not is_up_planner(name):
         raise UnknownPlannerError(
             f"unknown planner {planner!r}; available: " + ", ".join(available_planners(registry)),

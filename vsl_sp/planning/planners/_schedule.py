@@ -45,6 +45,7 @@ __all__ = [
     "policy_from_env",
     "scheduling_policy",
     "set_scheduling_policy",
+    "up_engine_name",
 ]
 
 HEAVY_ENV = "VSL_SP_HEAVY_PLANNERS"
@@ -73,8 +74,16 @@ def default_slots() -> int:
     return max(1, usable_cores() - 1)
 
 
-def _bare(name: str) -> str:
-    return name[3:] if name.startswith("up:") else name
+def up_engine_name(planner: str) -> str:
+    """The unified-planning engine a planner name stands for (``up:`` prefix dropped).
+
+    Here, not in ``_up_engine``, so that the scheduler (imported by the planner
+    processes' watchdog) needs no unified-planning import.
+
+    >>> up_engine_name("up:pyperplan"), up_engine_name("fast-downward")
+    ('pyperplan', 'fast-downward')
+    """
+    return planner.removeprefix("up:")
 
 
 @dataclass(frozen=True)
@@ -104,9 +113,9 @@ class SchedulingPolicy:
 
     def is_heavy(self, planner: str) -> bool:
         """Whether plans with ``planner`` are heavy under this policy."""
-        name = _bare(planner)
+        name = up_engine_name(planner)
         if self.heavy is not None:
-            return name in {_bare(h) for h in self.heavy}
+            return name in {up_engine_name(h) for h in self.heavy}
         return _declares_optimal(name)
 
 
