@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,6 +41,7 @@ from vsl_sp.execution.refine._types import (
 )
 
 FloatArray = NDArray[np.float64]
+_V = TypeVar("_V")
 
 Boxes = tuple[FloatArray, FloatArray]
 """Rectangles in the hand frame: centres (M, 2) and half extents (M, 2), world metres."""
@@ -81,13 +83,12 @@ class Refiner:
         line: LineLike,
         reserved: Boxes | None = None,
     ) -> _Candidates:
-        key = _memo_key(action, symbol, positions, line, reserved)
-        hit = self._cache.get(key)
-        if hit is None:
-            hit = self._cache[key] = self._evaluate(action, symbol, positions, line, reserved)
-            if len(self._cache) > 20000:
-                self._cache.clear()
-        return hit
+        return _memo(
+            self._cache,
+            _memo_key(action, symbol, positions, line, reserved),
+            lambda: self._evaluate(action, symbol, positions, line, reserved),
+            limit=20000,
+        )
 
     def _evaluate(
         self,
@@ -238,14 +239,12 @@ class Refiner:
         ``depth`` (default ``settings.max_clearing``) slides works.
         """
         budget = self.settings.max_clearing if depth is None else depth
-        memo = (budget, _memo_key(action, symbol, positions, line, reserved))
-        if memo in self._ways:
-            return self._ways[memo]
-        found = self._clear_way(action, symbol, positions, line, budget, reserved)
-        self._ways[memo] = found
-        if len(self._ways) > 5000:
-            self._ways.clear()
-        return found
+        return _memo(
+            self._ways,
+            (budget, _memo_key(action, symbol, positions, line, reserved)),
+            lambda: self._clear_way(action, symbol, positions, line, budget, reserved),
+            limit=5000,
+        )
 
     def _clear_way(
         self,
@@ -501,6 +500,16 @@ class Refiner:
             f"{self.settings.max_clearing} slides along the line keeping the cubes in their "
             "zones open one",
         )
+
+
+def _memo(cache: dict[object, _V], key: object, compute: Callable[[], _V], *, limit: int) -> _V:
+    """``cache[key]``, computed once by ``compute``; the cache empties past ``limit`` entries."""
+    if key in cache:
+        return cache[key]
+    value = cache[key] = compute()
+    if len(cache) > limit:
+        cache.clear()
+    return value
 
 
 def _memo_key(
