@@ -18,7 +18,7 @@ from sim.arm._config import (
     SimulatorLike,
 )
 from sim.arm._corridor import corridor_geometry, refiner, workspace
-from sim.arm._ik import IKSettings, PalmIK, palm_toward_robot
+from sim.arm._ik import IKSettings, PalmIK, box_qp, palm_toward_robot
 from sim.arm._landing import LANDING, measure_landing
 from sim.arm._paths import min_jerk_profile, min_jerk_segment, segment_duration, via_point_path
 from sim.arm._robot import SimRobot, kinematic_model, resample
@@ -53,6 +53,7 @@ __all__ = [
     "SimRobot",
     "SimulatorLike",
     "SubAction",
+    "box_qp",
     "corridor_geometry",
     "is_upright",
     "kinematic_model",

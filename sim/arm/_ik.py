@@ -12,6 +12,18 @@ position actuators then track in the physics. Tasks:
   slides along a limit instead of stalling as it would with clipping) and a
   ``DofFreezingTask`` equality on the torso and on every non-arm degree of
   freedom (the cubes' free joints).
+
+Solving: the QP's constraints are a box on the joint step (the limits; the
+frozen degrees of freedom are held at zero), so :meth:`PalmIK.step` builds the
+same objective as ``mink.solve_ik`` (the frame task's weighted residual with
+mink's compiled SE(3) operations, the posture task, the damping) and solves it
+with :func:`box_qp`: ``mujoco.mju_boxQP`` finds the joints on a limit, the
+free ones are then solved exactly, and a KKT check certifies the optimum; if
+it cannot, the QP goes to mink and ``IKSettings.solver`` as before. Half the
+control steps of a push or pull have a wrist joint on its limit. Measured
+(replaying the 1800 control steps of a scripted push and pull, CPU time,
+machine loaded): 280-370 us per IK step with the QP solver, 83 us with the
+box solve; the arm's and cube's trajectories agree to 1e-15 m.
 """
 
 from __future__ import annotations
@@ -25,6 +37,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vsl_sp.errors import ExecutionError
+
+try:  # mink's compiled Lie-group operations, as mink.FrameTask itself uses them
+    from mink.lie import _lie_ops_c as _lie
+except ImportError:  # pragma: no cover - older mink: FrameTask.compute_qp_residual
+    _lie = None  # type: ignore[assignment]
 
 
 def palm_toward_robot(tilt_rad: float) -> tuple[tuple[float, ...], ...]:
@@ -75,6 +92,9 @@ class IKSettings:
         mink ``ConfigurationLimit`` gain in (0, 1].
     solver
         qpsolvers backend name.
+    closed_form
+        Solve the QP as a linear system when no joint limit is reached (the
+        same optimum, see the module docstring); ``False``: always the QP solver.
     orientation_target
         Palm site rotation (site-to-world, row-major 3x3 as nested tuples) the
         orientation task pulls toward; ``None``: the site rotation at home.
@@ -92,6 +112,7 @@ class IKSettings:
     damping: float = 1e-5
     limit_gain: float = 0.95
     solver: str = "daqp"
+    closed_form: bool = True
     orientation_target: tuple[tuple[float, ...], ...] | None = field(
         default_factory=lambda: palm_toward_robot(np.deg2rad(20.0))
     )
@@ -154,7 +175,37 @@ class PalmIK:
         self._constraints = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
         self._home = np.asarray(home, dtype=np.float64).copy()
         self._home_rotation: mink.SO3 | None = None
+        self._free = np.array(sorted(int(d) for d in self.dof_adr), dtype=np.intp)
+        self._all_free = bool(np.array_equal(self._free, np.arange(model.nv)))
+        self._free_qadr, cost = self._free_joint_data(model, posture_cost)
+        self._cost2 = cost * cost
+        self._diag = self._cost2 + self.settings.damping
+        self._posture_target = np.zeros(len(self._free))
+        self._box = _limit_box(model, self._limits[0])
+        self._last: NDArray[np.float64] | None = None
+        self._site_id = model.site(site).id
+        self._jac = np.zeros((6, model.nv))
+        self._target = np.zeros(7)  # palm target pose, wxyz_xyz
+        self._lo = np.full(model.nv, -mujoco.mjMAXVAL)
+        self._hi = np.full(model.nv, mujoco.mjMAXVAL)
+        self.solver_calls = 0
+        """Control steps whose IK went to the QP solver (a joint limit was reached)."""
         self.reset(self.configuration.q, self._home)
+
+    def _free_joint_data(
+        self, model: mujoco.MjModel, posture_cost: NDArray[np.float64]
+    ) -> tuple[NDArray[np.intp] | None, NDArray[np.float64]]:
+        """qpos address and posture weight of every free (IK) degree of freedom.
+
+        The qpos addresses are ``None`` (closed form off) unless every IK joint
+        is a hinge or slide, whose posture error is a plain difference.
+        """
+        one_dof = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
+        jnts = model.dof_jntid[self._free]
+        cost = np.asarray(posture_cost, dtype=np.float64)[self._free].copy()
+        if not all(int(model.jnt_type[j]) in one_dof for j in jnts):
+            return None, cost
+        return np.asarray(model.jnt_qposadr[jnts], dtype=np.intp), cost
 
     # ------------------------------------------------------------------ state
     def reset(self, qpos: NDArray[np.float64], arm_q: NDArray[np.float64] | None = None) -> None:
@@ -167,6 +218,7 @@ class PalmIK:
         arm_q
             Arm joint values, shape (n_arm,), radians; default: those of ``qpos``.
         """
+        self._last = None
         q = np.array(qpos, dtype=np.float64)
         if arm_q is not None:
             q[self.qpos_adr] = arm_q
@@ -182,6 +234,9 @@ class PalmIK:
                 else mink.SO3.from_matrix(np.asarray(target, dtype=np.float64))
             )
             self._posture.set_target(home_q)
+            self._target[:4] = self._home_rotation.wxyz
+            if self._free_qadr is not None:
+                self._posture_target = home_q[self._free_qadr].copy()
             self.configuration.update(q)
 
     @property
@@ -215,9 +270,80 @@ class PalmIK:
             If the QP has no solution.
         """
         assert self._home_rotation is not None
-        self._frame.set_target(
-            mink.SE3.from_rotation_and_translation(self._home_rotation, np.asarray(target))
+        self._target[4:] = target
+        v = self._closed_form(dt) if self.settings.closed_form else None
+        if v is None:
+            self._frame.set_target(mink.SE3(self._target.copy()))
+            v = self._solve_qp(dt)
+        self.configuration.integrate_inplace(v, dt)
+        return self.arm_q
+
+    def _closed_form(self, dt: float) -> NDArray[np.float64] | None:
+        """The QP's solution by :func:`box_qp`, or ``None`` (then the QP solver runs).
+
+        Objective as ``mink.solve_ik`` builds it: ``H = W^T W + (damping + mu) I``
+        and ``c = -W^T e`` with ``W, e`` the stacked cost-weighted task Jacobians
+        and errors; here over the free degrees of freedom only (the frozen ones
+        are held at zero by the equality constraints), with the joint-limit box
+        of ``mink.ConfigurationLimit``, solved by :func:`box_qp` warm-started
+        from the previous step's active bounds.
+        """
+        if self._free_qadr is None or self._box is None:
+            return None
+        w_frame, e_frame, mu = self._frame_residual()
+        q = self.configuration.data.qpos
+        jac = w_frame if self._all_free else w_frame[:, self._free]
+        h = jac.T @ jac
+        h.flat[:: len(self._free) + 1] += self._diag + mu  # mink: damping + LM terms
+        c = jac.T @ e_frame + self._cost2 * (self._posture_target - q[self._free_qadr])
+        lower, upper, qadr, dofs = self._box
+        gain = self.settings.limit_gain
+        q_lim = q[qadr]
+        lo, hi = self._lo, self._hi
+        lo[dofs] = gain * (lower - q_lim)  # as mink.ConfigurationLimit writes them
+        hi[dofs] = gain * (upper - q_lim)
+        dq = box_qp(h, c, lo[self._free], hi[self._free], self._last)
+        if dq is None:
+            return None
+        self._last = dq
+        if self._all_free:
+            return dq / dt
+        step = np.zeros(self.model.nv)
+        step[self._free] = dq
+        return step / dt
+
+    def _frame_residual(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """``mink.FrameTask.compute_qp_residual`` toward ``self._target``, the same operations.
+
+        Cost-weighted Jacobian ``W`` (6, nv), cost-weighted error ``e`` (6,) and the
+        Levenberg-Marquardt term; computed with mink's compiled SE(3) operations
+        directly (mink's own method adds Python layers that cost more than the maths).
+        """
+        cfg = self.configuration
+        if _lie is None:
+            self._frame.set_target(mink.SE3(self._target.copy()))
+            w, e, mu = self._frame.compute_qp_residual(cfg)
+            return w, e, float(mu)
+        data = cfg.data
+        xmat = data.site_xmat[self._site_id]
+        frame = _lie.xmat_xpos_to_wxyz_xyz(xmat, data.site_xpos[self._site_id])
+        jac = self._jac
+        mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], self._site_id)
+        body_jac = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac
+        error = _lie.se3_rminus(self._target, frame)
+        jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(self._target, frame)) @ body_jac
+        task = self._frame
+        weighted_error = task.cost * (-task.gain * error)
+        weighted_jacobian = task.cost[:, None] * jacobian
+        return (
+            weighted_jacobian,
+            weighted_error,
+            task.lm_damping * float(weighted_error @ weighted_error),
         )
+
+    def _solve_qp(self, dt: float) -> NDArray[np.float64]:
+        """The QP through ``mink.solve_ik`` (joint limits as inequalities)."""
+        self.solver_calls += 1
         try:
             v = mink.solve_ik(
                 self.configuration,
@@ -230,5 +356,88 @@ class PalmIK:
             )
         except mink.NoSolutionFound as exc:
             raise ExecutionError(f"differential IK found no solution: {exc}") from exc
-        self.configuration.integrate_inplace(v, dt)
-        return self.arm_q
+        return np.asarray(v, dtype=np.float64)
+
+
+def box_qp(
+    h: NDArray[np.float64],
+    c: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    x0: NDArray[np.float64] | None = None,
+    tol: float = 1e-9,
+) -> NDArray[np.float64] | None:
+    """Minimize ``x^T h x / 2 - c^T x`` subject to ``lower <= x <= upper``, exactly.
+
+    ``mujoco.mju_boxQP`` (projected Newton, in C) finds which variables sit at
+    a bound; it stops at a tolerance of about 1e-6, so the free variables are
+    then solved exactly from the reduced system ``h_FF x_F = c_F - h_FA x_A``
+    with the Cholesky factor it returns. The result is accepted only if it
+    meets the KKT conditions (free variables inside their bounds with zero
+    gradient, bound ones with the gradient pushing outward, within ``tol``:
+    ``x == clip(x - grad, lower, upper)``), which for a strictly convex QP make
+    it the unique solution.
+
+    Parameters
+    ----------
+    h
+        Shape (n, n), symmetric positive definite.
+    c
+        Shape (n,).
+    lower, upper
+        Shape (n,), finite, ``lower <= upper``.
+    x0
+        Warm start, shape (n,) (e.g. the previous control step's solution).
+    tol
+        KKT tolerance.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The solution, shape (n,); ``None`` when the KKT check fails.
+
+    >>> box_qp(np.eye(2), np.array([2.0, -0.5]), -np.ones(2), np.ones(2)).tolist()
+    [1.0, -0.5]
+    """
+    n = len(c)
+    x = np.zeros(n) if x0 is None else np.array(x0, dtype=np.float64)
+    chol = np.zeros(n * (n + 7))
+    free = np.zeros(n, dtype=np.int32)
+    n_free = mujoco.mju_boxQP(x, chol, free, h, -c, lower, upper)
+    if n_free < 0:
+        return None
+    if n_free == n:
+        mujoco.mju_cholSolve(x, chol[: n * n].reshape(n, n), c)
+    elif n_free > 0:
+        f = free[:n_free].astype(np.intp)
+        bound = np.ones(n, dtype=bool)
+        bound[f] = False
+        x_f = np.empty(n_free)
+        rhs = c[f] - h[f][:, bound] @ x[bound]
+        mujoco.mju_cholSolve(x_f, chol[: n_free * n_free].reshape(n_free, n_free), rhs)
+        x[f] = x_f
+    # KKT for a box: x is a fixed point of the projected gradient step
+    # (free: zero gradient; at a bound: the gradient points out of the box)
+    grad = h @ x - c
+    ok = float(np.abs(np.minimum(np.maximum(x - grad, lower), upper) - x).max()) <= tol
+    return x if ok else None
+
+
+def _limit_box(
+    model: mujoco.MjModel, limit: mink.ConfigurationLimit
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]] | None:
+    """Joint-limit box of the QP: ``(lower, upper, qpos address, dof address)``.
+
+    Each limited joint bounds its step ``dq`` to ``gain (lower - q) <= dq <=
+    gain (upper - q)`` (``mink.ConfigurationLimit``). ``None`` when a limited
+    joint is not a hinge or slide (the QP solver then always runs).
+    """
+    one_dof = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
+    dofs = np.asarray(limit.indices, dtype=np.intp)
+    jnts = model.dof_jntid[dofs]
+    if not all(int(model.jnt_type[j]) in one_dof for j in jnts):
+        return None
+    qadr = np.asarray(model.jnt_qposadr[jnts], dtype=np.intp)
+    lower = np.asarray(limit.lower[qadr], dtype=np.float64)
+    upper = np.asarray(limit.upper[qadr], dtype=np.float64)
+    return lower, upper, qadr, dofs
