@@ -28,6 +28,7 @@ Sets (tasks learned from symbolic demonstrations with :func:`vsl_sp.learning.lea
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -44,6 +45,7 @@ from vsl_sp.execution import (
     PerceivedScene,
     PlanExecutor,
     PrimitiveLibrary,
+    perceive_with_vsl,
     planning_replanner,
 )
 from vsl_sp.execution.refine import box_gaps, hand_frame
@@ -192,6 +194,8 @@ class Trial:
     action_wall_s: list[float] = field(default_factory=list)
     step_wall_s: list[float] = field(default_factory=list)
     step_cpu_s: float = 0.0
+    execute_wall_s: float = 0.0
+    breakdown_s: dict[str, float] = field(default_factory=dict)
     steps: int = 0
     error: str = ""
     message: str = ""
@@ -217,11 +221,20 @@ def run_trial(
                 {k: (np.array(p.position[:2]), p.zone) for k, p in sim.cube_poses().items()}
             )
 
+        perceive_s = [0.0]
+
+        def perceive(image: Any, camera: Any) -> PerceivedScene:
+            t0 = time.perf_counter()
+            scene = perceive_with_vsl(image, camera)
+            perceive_s[0] += time.perf_counter() - t0
+            return scene
+
         executor = PlanExecutor(
             robot,
             library,
             models,
             settings=ExecutorSettings(),
+            perceive=perceive,
             replanner=planning_replanner(models, task),
             ground_truth=lambda: [(p.color, p.zone) for p in sim.cube_poses().values()],
             on_observation=snapshot,
@@ -231,9 +244,13 @@ def run_trial(
             view = executor.look()
             state = view.symbolic_state(task.goal)
             steps = plan(build_task(models, state, task)).raise_for_status().steps
-            c0 = time.process_time()
+            robot.reset_timings()
+            perceive_s[0] = 0.0
+            c0, w0 = time.process_time(), time.perf_counter()
             report = executor.execute(steps, task.goal, view, order=task.order or None)
             out.step_cpu_s = time.process_time() - c0
+            out.execute_wall_s = time.perf_counter() - w0
+            out.breakdown_s = {**robot.timings, "perception": perceive_s[0]}
         except InfeasibleSceneError as exc:
             out.refused = True
             out.refused_cubes = tuple((exc.details or {}).get("cubes", ()))
@@ -283,6 +300,16 @@ def summarize(trials: list[Trial]) -> dict[str, Any]:
     def q(xs: list[float], p: float) -> float | None:
         return float(np.percentile(xs, p)) if xs else None
 
+    timed = [t for t in trials if t.breakdown_s and t.steps]
+    n_timed = sum(t.steps for t in timed)
+    breakdown: dict[str, float] | None = None
+    if n_timed:
+        parts = ("ik", "physics", "render", "perception")
+        breakdown = {k: sum(t.breakdown_s[k] for t in timed) / n_timed for k in parts}
+        total = sum(t.execute_wall_s for t in timed) / n_timed
+        breakdown["rest"] = total - sum(breakdown.values())
+        breakdown["total"] = total
+
     return {
         "trials": n,
         "successes": len(ok),
@@ -306,10 +333,29 @@ def summarize(trials: list[Trial]) -> dict[str, Any]:
         "step_wall_s_median": q(steps, 50),
         "step_wall_s_p90": q(steps, 90),
         "step_cpu_s_mean": sum(t.step_cpu_s for t in trials) / n_steps if n_steps else None,
+        "step_breakdown_s_mean": breakdown,
         "errors": [t.error for t in trials if t.error],
         "failures": [t.message for t in trials if not t.success and not t.refused][:20],
         "flip_events": [e for t in trials for e in t.events][:40],
     }
+
+
+def scenes(name: str, trials: int, seed: int) -> list[SceneSpec]:
+    """The ``trials`` seeded scenes of one set, in order (one generator per set)."""
+    rng = np.random.default_rng([seed, SETS.index(name)])
+    return [scene_of(name, rng) for _ in range(trials)]
+
+
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(library: PrimitiveLibrary, name: str, legacy: bool) -> None:
+    _WORKER.update(library=library, task=task_of(name), models=domain(), legacy=legacy)
+
+
+def _run_one(spec: SceneSpec) -> Trial:
+    w = _WORKER
+    return run_trial(spec, w["task"], w["models"], w["library"], legacy=w["legacy"])
 
 
 def run_set(
@@ -320,14 +366,29 @@ def run_set(
     *,
     legacy: bool = False,
     progress: Callable[[int, Trial], None] | None = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
-    """Run ``trials`` seeded scenes of one set; its figures."""
+    """Run ``trials`` seeded scenes of one set; its figures.
+
+    ``jobs > 1`` runs the trials in that many worker processes (spawned, each
+    with its own renderer); the scenes are drawn here, in order, so the trials
+    and their outcomes are those of the serial run.
+    """
+    specs = scenes(name, trials, seed)
+    if jobs > 1:
+        ctx = multiprocessing.get_context("spawn")
+        with ctx.Pool(jobs, initializer=_init_worker, initargs=(library, name, legacy)) as pool:
+            rows = []
+            for i, t in enumerate(pool.imap(_run_one, specs)):
+                rows.append(t)
+                if progress is not None:
+                    progress(i, t)
+        return summarize(rows)
     models = domain()
     task = task_of(name)
-    rng = np.random.default_rng([seed, SETS.index(name)])
     rows = []
-    for i in range(trials):
-        t = run_trial(scene_of(name, rng), task, models, library, legacy=legacy)
+    for i, spec in enumerate(specs):
+        t = run_trial(spec, task, models, library, legacy=legacy)
         rows.append(t)
         if progress is not None:
             progress(i, t)

@@ -41,7 +41,15 @@ successful runs), bystanders moved > 5 mm, clearing moves, replans,
 refused-before-motion, and the median and 90th percentile wall time per
 action (the arm's motions of one step: home, primitive, rest) and per
 executed step (perception and bookkeeping included), plus the process CPU
-time per step.
+time per step. The per-step breakdown is the mean over every execution of a
+set (from the plan's first step to the final rest): ``ik`` and ``physics``
+(``SimRobot``'s accounting of the differential IK and ``mj_step``),
+``render`` (overhead camera frames), ``perception`` (the executor's image to
+scene), ``rest`` (everything else: trajectory generation, the control loop's
+Python, refinement, plan checks, bookkeeping). ``--jobs N`` runs a set's
+trials in N worker processes; the scenes are drawn in the same order as the
+serial run, so the outcomes are the same (the wall times are not: workers
+share the CPUs).
 """
 
 from __future__ import annotations
@@ -268,7 +276,7 @@ def scenarios(args: argparse.Namespace) -> int:
     for name, old in runs:
         key = f"{name}_legacy" if old else name
         w0 = time.perf_counter()
-        results[key] = run_set(name, trials, args.seed, library, legacy=old)
+        results[key] = run_set(name, trials, args.seed, library, legacy=old, jobs=args.jobs)
         results[key]["wall_s"] = time.perf_counter() - w0
         print(f"  {key}: done in {results[key]['wall_s']:.0f} s", file=sys.stderr, flush=True)
         write()
@@ -295,8 +303,16 @@ def scenarios(args: argparse.Namespace) -> int:
         )
     print(
         f"seed {args.seed}, {trials} trials per set, library from {args.demos} kinesthetic "
-        f"demonstrations per action ({teach_s:.0f} s), {os.cpu_count()} CPUs"
+        f"demonstrations per action ({teach_s:.0f} s), {os.cpu_count()} CPUs, "
+        f"{args.jobs} worker process(es)"
     )
+    print("\nwall time per executed step (mean over the sets' executions), seconds:")
+    parts = ("ik", "physics", "render", "perception", "rest", "total")
+    print(f"{'set':<16}" + "".join(f"{p:>12}" for p in parts))
+    for key, r in results.items():
+        b = r.get("step_breakdown_s_mean")
+        if b:
+            print(f"{key:<16}" + "".join(f"{b[p]:>12.3f}" for p in parts))
     return 0
 
 
@@ -325,7 +341,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--legacy", metavar="SETS", default="", help="also run these sets without the refinement"
     )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="worker processes for the scenario trials (same seeded scenes and outcomes)",
+    )
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error("--jobs must be at least 1")
     if args.scenarios:
         return scenarios(args)
     args.trials = 50 if args.trials_given is None else args.trials_given

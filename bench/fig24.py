@@ -88,9 +88,7 @@ def scenes(colors: Sequence[str]) -> list[SymbolicState]:
     ]
 
 
-def keeps_order(
-    encode: Callable[[SymbolicState], PlanningTask], order: Sequence[str]
-) -> bool:
+def keeps_order(encode: Callable[[SymbolicState], PlanningTask], order: Sequence[str]) -> bool:
     """Whether Fast Downward's plan on every scene pulls exactly the far cubes in ``order``."""
     for state in scenes(order):
         task = encode(state)
@@ -106,8 +104,11 @@ Encoder = Callable[[dict[str, ActionModel], SymbolicState, TaskModel], PlanningT
 
 
 def first_sufficient(
-    tasks: Iterable[TaskModel], encode: Encoder, order: Sequence[str],
-    models: dict[str, ActionModel], cache: dict[tuple[object, ...], bool],
+    tasks: Iterable[TaskModel],
+    encode: Encoder,
+    order: Sequence[str],
+    models: dict[str, ActionModel],
+    cache: dict[tuple[object, ...], bool],
 ) -> int | None:
     """1-based index of the first task whose encoding keeps the order everywhere."""
     for k, task in enumerate(tasks, start=1):
@@ -126,7 +127,9 @@ def _encode(
 
 
 def count_constraints(
-    demos: Sequence[Demonstration], order: Sequence[str], models: dict[str, ActionModel],
+    demos: Sequence[Demonstration],
+    order: Sequence[str],
+    models: dict[str, ActionModel],
     cache: dict[tuple[object, ...], bool],
 ) -> int | None:
     """Demonstrations drawn until one alone (order as constraints) suffices."""
@@ -135,21 +138,33 @@ def count_constraints(
 
 
 def count_preconditions(
-    demos: Sequence[Demonstration], order: Sequence[str], models: dict[str, ActionModel],
+    demos: Sequence[Demonstration],
+    order: Sequence[str],
+    models: dict[str, ActionModel],
     cache: dict[tuple[object, ...], bool],
 ) -> int | None:
     """The fewest first demonstrations whose rules (as preconditions) suffice."""
-    tasks = (learn_task("pull-in-order", list(demos[:k]), models, goal_learning="rules")
-             for k in range(1, len(demos) + 1))
+    tasks = (
+        learn_task("pull-in-order", list(demos[:k]), models, goal_learning="rules")
+        for k in range(1, len(demos) + 1)
+    )
     return first_sufficient(tasks, precondition_task, order, models, cache)
 
 
 def primitive_models() -> dict[str, ActionModel]:
     """Table 3: push and pull from one demonstration each."""
-    push = Demonstration.build([Operation("push", "b_orange", "orange", N, F)],
-                               {"b_orange": N}, {"b_orange": F}, {"b_orange": "orange"})
-    pull = Demonstration.build([Operation("pull", "b_green", "green", F, N)],
-                               {"b_green": F}, {"b_green": N}, {"b_green": "green"})
+    push = Demonstration.build(
+        [Operation("push", "b_orange", "orange", N, F)],
+        {"b_orange": N},
+        {"b_orange": F},
+        {"b_orange": "orange"},
+    )
+    pull = Demonstration.build(
+        [Operation("pull", "b_green", "green", F, N)],
+        {"b_green": F},
+        {"b_green": N},
+        {"b_green": "green"},
+    )
     return learn_action_models([push, pull])
 
 
@@ -165,8 +180,12 @@ def run(n: int, trials: int, max_demos: int, seed: int) -> dict[str, Any]:
         cache: dict[tuple[object, ...], bool] = {}
         out["constraints"].append(count_constraints(demos, order, models, cache))
         out["preconditions"].append(count_preconditions(demos, order, models, cache))
-    row: dict[str, Any] = {"cubes": n, "trials": trials, "max_demos": max_demos,
-                           "seconds": time.perf_counter() - t0}
+    row: dict[str, Any] = {
+        "cubes": n,
+        "trials": trials,
+        "max_demos": max_demos,
+        "seconds": time.perf_counter() - t0,
+    }
     for enc, counts in out.items():
         got = [c for c in counts if c is not None]
         row[enc] = {
@@ -193,24 +212,29 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
     args = parser.parse_args(argv)
-    if args.trials < 1 or args.max_demos < 1 or any(not 2 <= n <= len(PALETTE)
-                                                   for n in args.sizes):
+    if args.trials < 1 or args.max_demos < 1 or any(not 2 <= n <= len(PALETTE) for n in args.sizes):
         parser.error(f"--trials and --max-demos >= 1, sizes in 2..{len(PALETTE)}")
     rows = [run(n, args.trials, args.max_demos, args.seed) for n in args.sizes]
-    head = (f"{'cubes':>5} {'trials':>6} | {'encoding':<13} {'mean':>6} {'median':>6} "
-            f"{'max':>4} {'>max':>4} | {'paper':>5}")
+    head = (
+        f"{'cubes':>5} {'trials':>6} | {'encoding':<13} {'mean':>6} {'median':>6} "
+        f"{'max':>4} {'>max':>4} | {'paper':>5}"
+    )
     print(head)
     print("-" * len(head))
     for r in rows:
         for enc in ("constraints", "preconditions"):
             e = r[enc]
-            print(f"{r['cubes']:>5} {r['trials']:>6} | {enc:<13} {_fmt(e['mean']):>6} "
-                  f"{_fmt(e['median']):>6} {e['max'] if e['max'] is not None else '-':>4} "
-                  f"{e['not_reached']:>4} | {e['paper']:>5}")
-    print("counts: random demonstrations needed until Fast Downward's plans pull exactly the "
-          "far cubes in the order on all 2^n scenes (constraints: until one demonstration "
-          "alone suffices; preconditions: the first k together); >max: not reached within "
-          f"--max-demos {args.max_demos}")
+            print(
+                f"{r['cubes']:>5} {r['trials']:>6} | {enc:<13} {_fmt(e['mean']):>6} "
+                f"{_fmt(e['median']):>6} {e['max'] if e['max'] is not None else '-':>4} "
+                f"{e['not_reached']:>4} | {e['paper']:>5}"
+            )
+    print(
+        "counts: random demonstrations needed until Fast Downward's plans pull exactly the "
+        "far cubes in the order on all 2^n scenes (constraints: until one demonstration "
+        "alone suffices; preconditions: the first k together); >max: not reached within "
+        f"--max-demos {args.max_demos}"
+    )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump({"seed": args.seed, "rows": rows}, fh, indent=2)

@@ -223,8 +223,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None, metavar="PATH")
     ap.add_argument("--parallel", type=int, default=0, metavar="K")
     ap.add_argument("--engine", default="up:fast-downward-opt")
-    ap.add_argument("--no-policy", action="store_true",
-                    help="no planner is heavy: every plan runs at once, at normal priority")
+    ap.add_argument(
+        "--no-policy",
+        action="store_true",
+        help="no planner is heavy: every plan runs at once, at normal priority",
+    )
     args = ap.parse_args(argv)
     if args.no_policy:
         set_scheduling_policy(SchedulingPolicy(heavy=frozenset()))
@@ -236,14 +239,19 @@ def main(argv: list[str] | None = None) -> int:
         row["load_average"] = [load_before, os.getloadavg()]
         row["policy"] = {
             "heavy": "auto" if policy.heavy is None else sorted(policy.heavy),
-            "slots": policy.slots, "nice": policy.nice,
+            "slots": policy.slots,
+            "nice": policy.nice,
             "engine_heavy": policy.is_heavy(args.engine),
         }
-        print(f"fast-downward (N=10, ordered) over {args.repeat} plans; {args.parallel} "
-              f"threads planning with {row['engine']} ({row['background_plans']} plans)")
+        print(
+            f"fast-downward (N=10, ordered) over {args.repeat} plans; {args.parallel} "
+            f"threads planning with {row['engine']} ({row['background_plans']} plans)"
+        )
         print(f"  policy: {row['policy']}")
-        print("  load average (1, 5, 15 min) before: {:.2f} {:.2f} {:.2f}, after: "
-              "{:.2f} {:.2f} {:.2f}".format(*load_before, *os.getloadavg()))
+        print(
+            "  load average (1, 5, 15 min) before: {:.2f} {:.2f} {:.2f}, after: "
+            "{:.2f} {:.2f} {:.2f}".format(*load_before, *os.getloadavg())
+        )
         for key in ("idle_p50", "idle_p90", "busy_p50", "busy_p90"):
             print(f"  {key:>9}: {row[key] * 1000:8.1f} ms")
         print(f"  busy p50 / idle p50: {row['ratio_p50']:.2f}")

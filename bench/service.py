@@ -553,27 +553,39 @@ def bench_memory(
                     heap = tracemalloc.get_traced_memory()[0] / 2**20
                     own = tracemalloc.get_tracemalloc_memory() / 2**20
                     traced = f", Python heap {heap:.1f} MB (tracemalloc's own {own:.0f} MB in RSS)"
-                print(f"memory: after {i:5d} mixed requests RSS {marks[-1][1]:.0f} MB{traced}",
-                      flush=True)
+                print(
+                    f"memory: after {i:5d} mixed requests RSS {marks[-1][1]:.0f} MB{traced}",
+                    flush=True,
+                )
         out["mixed_requests"] = n_mixed
         out["rss_marks_mb"] = marks
         if len(marks) >= 3:
             out["rss_growth_after_warmup_mb"] = marks[-1][1] - marks[1][1]
-            print(f"memory: RSS growth after the warm-up ({marks[1][0]} requests): "
-                  f"{out['rss_growth_after_warmup_mb']:+.1f} MB", flush=True)
+            print(
+                f"memory: RSS growth after the warm-up ({marks[1][0]} requests): "
+                f"{out['rss_growth_after_warmup_mb']:+.1f} MB",
+                flush=True,
+            )
         if len(snapshots) >= 2:
             stats = snapshots[-1].compare_to(snapshots[0], "traceback")
             top = [st for st in stats if st.size_diff > 0][:8]
             out["tracemalloc_growth"] = [
-                {"kib": round(st.size_diff / 1024, 1), "count": st.count_diff,
-                 "where": [str(f) for f in st.traceback[-3:]]}
+                {
+                    "kib": round(st.size_diff / 1024, 1),
+                    "count": st.count_diff,
+                    "where": [str(f) for f in st.traceback[-3:]],
+                }
                 for st in top
             ]
-            print(f"memory: largest Python allocation growths from request {marks[1][0]} "
-                  f"to {marks[-1][0]}:")
+            print(
+                f"memory: largest Python allocation growths from request {marks[1][0]} "
+                f"to {marks[-1][0]}:"
+            )
             for row in out["tracemalloc_growth"]:
-                print(f"  {row['kib']:+9.1f} KiB {row['count']:+6d} blocks  "
-                      + " <- ".join(reversed(row["where"])))
+                print(
+                    f"  {row['kib']:+9.1f} KiB {row['count']:+6d} blocks  "
+                    + " <- ".join(reversed(row["where"]))
+                )
         out["statuses"] = statuses
         out["errors"] = sum(n for st, n in statuses.items() if st >= 500)
     return out
@@ -653,12 +665,22 @@ def _memory_in_process(args: argparse.Namespace) -> dict[str, Any]:
 
     tracemalloc.start(12)
     with tempfile.TemporaryDirectory(prefix="vsl-sp-bench-") as d:
-        settings = Settings(database_url=f"sqlite:///{Path(d) / 'bench.db'}",  # type: ignore[call-arg]
-                            artifacts_dir=Path(d) / "artifacts", teach_on_startup=False)
+        settings = Settings(
+            database_url=f"sqlite:///{Path(d) / 'bench.db'}",  # type: ignore[call-arg]
+            artifacts_dir=Path(d) / "artifacts",
+            teach_on_startup=False,
+        )
         with TestClient(create_app(settings), base_url="http://127.0.0.1") as c:
             c.timeout = 300  # type: ignore[attr-defined]
-            return bench_memory("", os.getpid(), args.scenes, args.mixed, args.mark_every,
-                                client=_Unclosed(c), trace=True)
+            return bench_memory(
+                "",
+                os.getpid(),
+                args.scenes,
+                args.mixed,
+                args.mark_every,
+                client=_Unclosed(c),
+                trace=True,
+            )
 
 
 class _Unclosed:
@@ -708,10 +730,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=int, default=8, help="memory: live scenes to add")
     ap.add_argument("--mixed", type=int, default=1000, help="memory: mixed requests")
     ap.add_argument("--idle", type=int, default=500, help="idle: connections held open")
-    ap.add_argument("--mark-every", type=int, default=200,
-                    help="memory: RSS every N mixed requests (the first N are the warm-up)")
-    ap.add_argument("--tracemalloc", action="store_true",
-                    help="memory: run the app in this process and diff tracemalloc snapshots")
+    ap.add_argument(
+        "--mark-every",
+        type=int,
+        default=200,
+        help="memory: RSS every N mixed requests (the first N are the warm-up)",
+    )
+    ap.add_argument(
+        "--tracemalloc",
+        action="store_true",
+        help="memory: run the app in this process and diff tracemalloc snapshots",
+    )
     args = ap.parse_args(argv)
     extra: dict[str, Any] = {}
     if args.tracemalloc:

@@ -326,24 +326,24 @@ class SimRobot:
         targets = resample(pos, dt, self.control_dt)
         wall0 = time.perf_counter()
         t_sim0 = float(self._data.time)
-        trace = [self.palm_position()]
-        max_err = 0.0
         n_settle = max(0, round(self.settings.settle_s / self.control_dt))
         n_fixed = self._n_fixed
         q_cmd = self.commanded_positions()
+        trace = np.empty((len(targets) + n_settle + 1, 3))
+        palm = self._data.site_xpos[self._site]  # a live view: one copy per step into trace
+        trace[0] = palm
+        ik_step, dt_c, last = self._ik.step, self.control_dt, len(targets) - 1
         for k in range(len(targets) + n_settle):
-            target = targets[min(k, len(targets) - 1)]
             t0 = time.perf_counter()
-            q_cmd[n_fixed:] = self._ik.step(target, self.control_dt)
+            q_cmd[n_fixed:] = ik_step(targets[min(k, last)], dt_c)
             self.timings["ik"] += time.perf_counter() - t0
             self._command(q_cmd)
             self._physics()
-            palm = self.palm_position()
-            trace.append(palm)
-            if k < len(targets):
-                max_err = max(max_err, float(np.linalg.norm(palm - target)))
+            trace[k + 1] = palm
+        errors = np.sqrt(np.sum((trace[1 : len(targets) + 1] - targets) ** 2, axis=1))
+        max_err = float(errors.max())
         final_err = float(np.linalg.norm(trace[-1] - targets[-1]))
-        self.last_trace = np.asarray(trace)
+        self.last_trace = trace
         return TrackingReport(
             max_error_m=max_err,
             final_error_m=final_err,
