@@ -71,9 +71,9 @@ def motion_mask(pre: Frame, post: Frame, *, threshold: int = MOTION_THRESHOLD) -
     """
     a = cv2.convertScaleAbs(pre.small, alpha=_REFERENCE_VALUE / max(1.0, pre.background_value))
     b = cv2.convertScaleAbs(post.small, alpha=_REFERENCE_VALUE / max(1.0, post.background_value))
-    # largest channel difference: max-pool the interleaved channels of each row
-    d = cv2.absdiff(a, b).reshape(a.shape[0], -1, 3)
-    diff = cv2.max(cv2.max(d[:, :, 0], d[:, :, 1]), d[:, :, 2])
+    # largest channel difference (split into planes: cheaper than strided channel views)
+    c0, c1, c2 = cv2.split(cv2.absdiff(a, b))
+    diff = cv2.max(cv2.max(c0, c1), c2)
     _, mask = cv2.threshold(diff, threshold, 1, cv2.THRESH_BINARY)
     return np.asarray(cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3), dtype=np.uint8)
 
@@ -111,8 +111,15 @@ def _small_box(blob: Blob, scale: int) -> _Box:
     return slice(v, v + h), slice(u, u + w)
 
 
+def _hue_gap(a: float, b: float) -> float:
+    """:func:`~vsl_sp.perception.colors.hue_distance` of two scalar hues, in plain
+    floats (the same value; called for every pre/post pair of objects)."""
+    d = abs((a - b) % 360.0)
+    return min(d, 360.0 - d)
+
+
 def _same_hue(a: Blob, b: Blob) -> bool:
-    return a.color == b.color or float(hue_distance(a.hue_deg, b.hue_deg)) <= SAME_HUE_DEG
+    return a.color == b.color or _hue_gap(a.hue_deg, b.hue_deg) <= SAME_HUE_DEG
 
 
 def _visibility(
@@ -120,20 +127,25 @@ def _visibility(
     post: Detections,
     boxes_pre: list[_Box],
     regions_pre: list[NDArray[np.bool_]],
+    same: list[list[bool]] | None = None,
 ) -> list[tuple[dict[int, int], int]]:
     """Per pre object: post labels of its own hue over its region (label -> pixels),
-    and its pixels now covered by post objects of another hue (hidden by them)."""
+    and its pixels now covered by post objects of another hue (hidden by them).
+
+    ``same[i][j]`` is :func:`_same_hue` of pre object ``i`` and post object ``j``
+    (0-based), if already known."""
     out = []
-    for p, box, reg in zip(pre.blobs, boxes_pre, regions_pre, strict=True):
+    for i, (p, box, reg) in enumerate(zip(pre.blobs, boxes_pre, regions_pre, strict=True)):
         under = post.labels[box][reg]
         counts = np.bincount(under, minlength=len(post.blobs) + 1)
         own: dict[int, int] = {}
         hidden = 0
-        for j in np.flatnonzero(counts[1:]) + 1:
-            if _same_hue(p, post.blobs[j - 1]):
-                own[int(j)] = int(counts[j])
+        for j in np.flatnonzero(counts[1:]).tolist():
+            like = _same_hue(p, post.blobs[j]) if same is None else same[i][j]
+            if like:
+                own[j + 1] = int(counts[j + 1])
             else:
-                hidden += int(counts[j])
+                hidden += int(counts[j + 1])
         out.append((own, hidden))
     return out
 
@@ -144,6 +156,7 @@ def _still_visible(
     regions_pre: list[NDArray[np.bool_]],
     areas_post: list[int],
     visibility: tuple[dict[int, int], int],
+    area_pre: int | None = None,
 ) -> set[int] | None:
     """Post labels showing what is still visible of pre object ``i`` (partly hidden),
     or ``None`` if it is not seen where it was.
@@ -151,9 +164,10 @@ def _still_visible(
     The object stayed if same-hue post regions lie (almost) entirely within
     where it was, and most of what is missing of it is now covered by an
     object of another hue: it shrank only where something came in front of it.
+    ``area_pre`` is its pixel count, if already known.
     """
     own, hidden = visibility
-    area = float(regions_pre[i].sum())
+    area = float(regions_pre[i].sum() if area_pre is None else area_pre)
     seen: set[int] = set()
     inside = 0
     for j, n in own.items():
@@ -209,63 +223,74 @@ def find_moved(
     regions_post = [
         post.labels[sl] == b.label for b, sl in zip(post.blobs, boxes_post, strict=True)
     ]
+    areas_pre = [int(np.count_nonzero(r)) for r in regions_pre]
+    areas_post = [int(np.count_nonzero(r)) for r in regions_post]
+    # same hue, per (pre, post) pair of objects (0-based)
+    same_hue = [[_same_hue(p, q) for q in post.blobs] for p in pre.blobs]
+    ious: dict[tuple[int, int], float] = {}
 
     def iou(i: int, j: int) -> float:
         """Overlap of pre blob i and post blob j (0-based), on their label masks."""
+        if (i, j) in ious:
+            return ious[i, j]
         a, b = boxes_pre[i], boxes_post[j]
         r0, r1 = max(a[0].start, b[0].start), min(a[0].stop, b[0].stop)
         c0, c1 = max(a[1].start, b[1].start), min(a[1].stop, b[1].stop)
         if r0 >= r1 or c0 >= c1:
+            ious[i, j] = 0.0
             return 0.0
+        ra, rb = regions_pre[i], regions_post[j]
         inter = int(
             np.count_nonzero(
-                (pre.labels[r0:r1, c0:c1] == pre.blobs[i].label)
-                & (post.labels[r0:r1, c0:c1] == post.blobs[j].label)
+                ra[r0 - a[0].start : r1 - a[0].start, c0 - a[1].start : c1 - a[1].start]
+                & rb[r0 - b[0].start : r1 - b[0].start, c0 - b[1].start : c1 - b[1].start]
             )
         )
-        na, nb = int(regions_pre[i].sum()), int(regions_post[j].sum())
-        return inter / max(1, na + nb - inter)
+        na, nb = areas_pre[i], areas_post[j]
+        ious[i, j] = inter / max(1, na + nb - inter)
+        return ious[i, j]
 
-    def moved(regions: list[NDArray[np.bool_]], boxes: list[_Box], k: int) -> bool:
-        reg = regions[k]
-        return int(np.count_nonzero(moving[boxes[k]] & reg)) >= moved_fraction * int(reg.sum())
+    def moved(
+        regions: list[NDArray[np.bool_]], boxes: list[_Box], areas: list[int], k: int
+    ) -> bool:
+        return int(np.count_nonzero(moving[boxes[k]] & regions[k])) >= moved_fraction * areas[k]
 
-    hidden_by = _visibility(pre, post, boxes_pre, regions_pre)
-    areas_post = [int(r.sum()) for r in regions_post]
+    hidden_by = _visibility(pre, post, boxes_pre, regions_pre, same_hue)
     stayed_pre: set[int] = set()
     stayed_post: set[int] = set()
     occluded: list[int] = []
-    for i, p in enumerate(pre.blobs):
-        same = [j for j, q in enumerate(post.blobs) if _same_hue(p, q)]
-        if any(iou(i, j) >= stayed_iou for j in same):
+    for i in range(len(pre.blobs)):
+        same = [j for j in range(len(post.blobs)) if same_hue[i][j]]
+        kept = [j for j in same if iou(i, j) >= stayed_iou]
+        if kept:
             stayed_pre.add(i + 1)
-            stayed_post.update(j + 1 for j in same if iou(i, j) >= stayed_iou)
+            stayed_post.update(j + 1 for j in kept)
             continue
-        seen = _still_visible(i, same, regions_pre, areas_post, hidden_by[i])
+        seen = _still_visible(i, same, regions_pre, areas_post, hidden_by[i], areas_pre[i])
         if seen is not None:
             stayed_pre.add(i + 1)
             stayed_post.update(seen)
-        elif hidden_by[i][1] >= HIDDEN_FRACTION * float(regions_pre[i].sum()):
+        elif hidden_by[i][1] >= HIDDEN_FRACTION * float(areas_pre[i]):
             occluded.append(i + 1)
     P = [
         i + 1
         for i in range(len(pre.blobs))
-        if i + 1 not in stayed_pre and i + 1 not in occluded and moved(regions_pre, boxes_pre, i)
+        if i + 1 not in stayed_pre
+        and i + 1 not in occluded
+        and moved(regions_pre, boxes_pre, areas_pre, i)
     ]
     Q = [
         j + 1
         for j in range(len(post.blobs))
         if j + 1 not in stayed_post
-        and moved(regions_post, boxes_post, j)
-        and not any(
-            _same_hue(p, post.blobs[j]) and iou(i, j) >= stayed_iou for i, p in enumerate(pre.blobs)
-        )
+        and moved(regions_post, boxes_post, areas_post, j)
+        and not any(same_hue[i][j] and iou(i, j) >= stayed_iou for i in range(len(pre.blobs)))
     ]
     candidates: list[tuple[int, float, float, int, int]] = []
     for i in P:
         for j in Q:
             p, q = pre.blobs[i - 1], post.blobs[j - 1]
-            if _same_hue(p, q):
+            if same_hue[i - 1][j - 1]:
                 dist = float(np.hypot(p.pixel[0] - q.pixel[0], p.pixel[1] - q.pixel[1]))
                 hue_d = float(hue_distance(p.hue_deg, q.hue_deg))
                 candidates.append((0 if p.color == q.color else 1, hue_d, dist, i, j))
