@@ -260,13 +260,23 @@ def histogram_median_hue(hist: NDArray[np.int64]) -> float:
         histogram's (smoothed) peak, so red regions do not wrap around.
     """
     h = np.asarray(hist, dtype=np.float64)
-    total = float(h.sum())
+    cum = h.cumsum()
+    total = float(cum[-1])
     if total <= 0:
         return 0.0
-    smooth = np.convolve(np.concatenate([h[-2:], h, h[:2]]), np.ones(5), mode="valid")
-    start = (int(np.argmax(smooth)) + 128) % 256  # cut the circle opposite the peak
-    rolled = np.concatenate([h[start:], h[:start]])
-    code = float(np.searchsorted(np.cumsum(rolled), total / 2.0)) + start
+    # circular sums of 5 neighbouring codes, s[k] = h[k-2] + ... + h[k+2], as
+    # differences of the cumulative sum of the wrapped histogram
+    pad = np.empty(261)
+    pad[0] = 0.0
+    pad[1:3], pad[3:259], pad[259:] = h[-2:], h, h[:2]
+    wrapped = pad.cumsum()
+    start = (int((wrapped[5:] - wrapped[:-5]).argmax()) + 128) % 256  # cut opposite the peak
+    # the median of the circle cut at ``start``: the first code from there on whose
+    # running count reaches half, read off the cumulative sum (no rolled copy)
+    before = float(cum[start - 1]) if start else 0.0
+    code = int(cum.searchsorted(before + total / 2.0))
+    if code >= 256:  # past the end of the histogram: wrapped round to the codes below start
+        code = 256 + int(cum.searchsorted(total / 2.0 - (total - before)))
     return float((code * 360.0 / 256.0) % 360.0)
 
 

@@ -11,6 +11,7 @@ A region is a boolean mask cropped to its bounding box plus the box's origin
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import cv2
@@ -45,10 +46,13 @@ def top_face(region: NDArray[np.bool_], value: NDArray[np.uint8]) -> NDArray[np.
         90th-percentile value, shape (h, w), bool. Side faces, shaded, drop out, so
         the centroid is the top face's centre whatever the viewing angle.
     """
-    hist = np.bincount(value[region], minlength=256)
-    cum = np.cumsum(hist)
-    p90 = int(np.searchsorted(cum, 0.9 * cum[-1]))
-    return region & (value >= TOP_FACE_FRACTION * p90)
+    vals = value[region]
+    # the 90th percentile as the histogram's cumulative count defines it: the
+    # ceil(0.9 n)-th smallest value (a partial sort, no histogram)
+    k = math.ceil(0.9 * vals.size) - 1
+    p90 = int(np.partition(vals, k)[k]) if vals.size else 0
+    # integer values: ``value >= f`` is ``value >= ceil(f)``
+    return region & (value >= math.ceil(TOP_FACE_FRACTION * p90))
 
 
 MERGE_GAP_PX = 3
