@@ -104,3 +104,34 @@ def test_median_hue_does_not_wrap_at_red() -> None:
     hist = np.bincount(codes, minlength=256)
     hmed = histogram_median_hue(hist)
     assert hmed < 10.0 or hmed > 350.0
+
+
+def _median_hue_by_definition(hist: np.ndarray) -> float:
+    """The histogram's median hue spelled out: smooth over 5 codes (circularly), cut the
+    circle opposite the peak, roll the histogram to start there, take the first code
+    whose running count reaches half."""
+    h = hist.astype(np.float64)
+    smooth = [sum(h[(k + d) % 256] for d in range(-2, 3)) for k in range(256)]
+    start = (int(np.argmax(smooth)) + 128) % 256
+    running = 0.0
+    for i in range(256):
+        running += h[(start + i) % 256]
+        if running >= h.sum() / 2.0:
+            return float(((start + i) * 360.0 / 256.0) % 360.0)
+    raise AssertionError("unreachable")
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_histogram_median_hue_is_the_median_of_the_circle_cut_opposite_the_peak(
+    seed: int,
+) -> None:
+    # peaks anywhere, wide or narrow, some straddling code 0 (the cut then lies inside
+    # the histogram and the median wraps round), with stray counts elsewhere
+    rng = np.random.default_rng(seed)
+    for _ in range(200):
+        centre, width = int(rng.integers(256)), int(rng.integers(1, 100))
+        codes = (centre + rng.integers(-width, width + 1, size=int(rng.integers(1, 400)))) % 256
+        hist = np.bincount(codes, minlength=256)
+        hist[rng.integers(256, size=3)] += rng.integers(0, 40, size=3)
+        assert histogram_median_hue(hist) == _median_hue_by_definition(hist)
+    assert histogram_median_hue(np.zeros(256, dtype=np.int64)) == 0.0
