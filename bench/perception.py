@@ -1,9 +1,12 @@
 """Benchmark VSL perception on rendered scenes: speed and accuracy.
 
-Speed: median wall time of ``perceive_pair`` and ``perceive_scene`` on
-640x480 rendered images, single-threaded OpenCV (``cv2.setNumThreads(1)``),
-over ``--runs`` calls (default 300) cycling through pairs from both cameras.
-Render time is measured separately (median ``Simulator.render``).
+Speed: median and p90 wall and CPU time of ``perceive_pair`` and
+``perceive_scene`` on 640x480 rendered images, single-threaded OpenCV
+(``cv2.setNumThreads(1)``), over ``--runs`` calls (default 300) per camera
+cycling through the first 20 scenes' pairs: *warm* (the borderline of that
+scene's camera pose already found, as in a demonstration's second and later
+pairs) and *cold* (found afresh), with the load average. Render time is
+measured separately (median ``Simulator.render``).
 
 Accuracy: ``--scenes`` randomized scenes (default 500): 4-8 cubes of random
 palette colours, random line offset (+-3 cm) and tilt (+-8 deg), random light
@@ -18,8 +21,9 @@ misclassification* is a cube given a zone opposite to its true side of the
 line; cubes within the margin must be reported as straddling instead.
 
 Run: ``MUJOCO_GL=egl python bench/perception.py [--scenes 500] [--runs 300]
-[--json out.json]``. Targets: pair <= 5 ms median; moved-object colour and
-far/near >= 99.5 % clean, >= 98 % noisy; zero silent misclassification.
+[--json out.json]``. Targets: warm pair <= 3 ms median and <= 5 ms p90 per
+camera; moved-object colour and far/near >= 99.5 % clean, >= 98 % noisy; zero
+silent misclassification.
 
 ``--appearance random [--pairs 1000]`` instead judges pairs from the seeded
 appearance-randomized test set (``tests/vsl_sp/perception/appearance.py``:
@@ -280,33 +284,41 @@ def accuracy(n_scenes: int, seed: int) -> tuple[dict[str, Tally], list[float], l
 def speed(samples: list[Any], runs: int) -> dict[str, float]:
     """Median and 90th-percentile ms per pair and per scene, single-threaded.
 
-    Wall time (``perf_counter``) and CPU time of this process (``process_time``)
-    are both reported: on a loaded machine the CPU time is the better estimate
-    of the uncontended wall time.
+    *warm*: the borderline of that scene's camera pose and table already found
+    (each sample has its own :class:`BorderlineCache`, filled by one untimed
+    call), as in a demonstration's second and later pairs; *cold*: found afresh
+    (an empty cache per call). The samples cycle through different scenes, so
+    one shared cache would hold another scene's line at every call: that is the
+    cold case. Wall time (``perf_counter``) and CPU time of this process
+    (``process_time``) are both reported: on a loaded machine the CPU time is
+    the better estimate of the uncontended wall time.
     """
     cv2.setNumThreads(1)
     out: dict[str, float] = {}
     for cam_name in CAMERAS:
         cam_samples = [s for s in samples if s[0] == cam_name]
-        walls: dict[str, list[float]] = {"pair": [], "scene": []}
-        cpus: dict[str, list[float]] = {"pair": [], "scene": []}
-        for k in range(runs):
-            _, pre, post, cam = cam_samples[k % len(cam_samples)]
-            for kind in ("pair", "scene"):
+        warm = [BorderlineCache() for _ in cam_samples]
+        for (_, pre, post, cam), cache in zip(cam_samples, warm, strict=True):
+            with contextlib.suppress(PerceptionError):
+                perceive_pair(pre, post, cam, cache=cache)
+        for kind in ("pair", "scene", "pair_cold"):
+            walls: list[float] = []
+            cpus: list[float] = []
+            for k in range(runs):
+                _, pre, post, cam = cam_samples[k % len(cam_samples)]
+                cache = BorderlineCache() if kind == "pair_cold" else warm[k % len(cam_samples)]
                 w0, c0 = time.perf_counter(), time.process_time()
-                try:
-                    if kind == "pair":
-                        perceive_pair(pre, post, cam)
+                with contextlib.suppress(PerceptionError):
+                    if kind == "scene":
+                        perceive_scene(pre, cam, cache=cache)
                     else:
-                        perceive_scene(pre, cam)
-                except PerceptionError:
-                    pass
-                walls[kind].append(time.perf_counter() - w0)
-                cpus[kind].append(time.process_time() - c0)
-        for kind in ("pair", "scene"):
-            out[f"{cam_name}_{kind}_ms_median"] = 1e3 * statistics.median(walls[kind])
-            out[f"{cam_name}_{kind}_ms_p90"] = 1e3 * float(np.percentile(walls[kind], 90))
-            out[f"{cam_name}_{kind}_cpu_ms_median"] = 1e3 * statistics.median(cpus[kind])
+                        perceive_pair(pre, post, cam, cache=cache)
+                walls.append(time.perf_counter() - w0)
+                cpus.append(time.process_time() - c0)
+            out[f"{cam_name}_{kind}_ms_median"] = 1e3 * statistics.median(walls)
+            out[f"{cam_name}_{kind}_ms_p90"] = 1e3 * float(np.percentile(walls, 90))
+            out[f"{cam_name}_{kind}_cpu_ms_median"] = 1e3 * statistics.median(cpus)
+            out[f"{cam_name}_{kind}_cpu_ms_p90"] = 1e3 * float(np.percentile(cpus, 90))
     return out
 
 
@@ -552,19 +564,29 @@ def main(argv: list[str] | None = None) -> int:
 
     t_start = time.perf_counter()
     tallies, render_s, samples = accuracy(max(1, args.scenes), args.seed)
+    load_before = os.getloadavg()
     times = speed(samples, max(1, args.runs))
+    load_after = os.getloadavg()
     wall = time.perf_counter() - t_start
 
     print(f"perception benchmark: {args.scenes} scenes, {args.runs} timed runs per camera")
-    print(f"{'':16s}{'pair ms (med/p90/cpu)':>26s}{'scene ms (med/p90/cpu)':>27s}")
+    print(f"{'speed ms':22s}{'wall med':>10s}{'wall p90':>10s}{'cpu med':>10s}{'cpu p90':>10s}")
     for c in CAMERAS:
-        row = f"{c:16s}"
-        for kind in ("pair", "scene"):
-            row += (
-                f"{times[f'{c}_{kind}_ms_median']:>12.2f} / {times[f'{c}_{kind}_ms_p90']:.2f}"
-                f" / {times[f'{c}_{kind}_cpu_ms_median']:.2f}"
+        kinds = (("pair", "pair warm"), ("pair_cold", "pair cold"), ("scene", "scene warm"))
+        for kind, label in kinds:
+            key = f"{c}_{kind}"
+            print(
+                f"{c + ' ' + label:22s}{times[f'{key}_ms_median']:>10.2f}"
+                f"{times[f'{key}_ms_p90']:>10.2f}{times[f'{key}_cpu_ms_median']:>10.2f}"
+                f"{times[f'{key}_cpu_ms_p90']:>10.2f}"
             )
-        print(row)
+    print(
+        "load average (1/5/15 min) before timing "
+        + "/".join(f"{x:.2f}" for x in load_before)
+        + ", after "
+        + "/".join(f"{x:.2f}" for x in load_after)
+        + f" on {os.cpu_count()} CPUs"
+    )
     print(f"render (median, one 640x480 image): {1e3 * statistics.median(render_s):.1f} ms")
     print(f"{'':16s}{'pairs':>7s}{'right':>7s}{'accuracy':>10s}{'silent wrong':>14s}"
           f"{'straddling':>12s}{'unseen':>8s}{'extra':>7s}{'pos mm med/max':>16s}"
@@ -594,6 +616,8 @@ def main(argv: list[str] | None = None) -> int:
             "runs": args.runs,
             "seed": args.seed,
             **{k: round(v, 4) for k, v in times.items()},
+            "load_before": load_before,
+            "load_after": load_after,
             "render_ms_median": round(1e3 * statistics.median(render_s), 2),
             "accuracy": {k: t.as_dict() for k, t in tallies.items()},
             "wall_s": round(wall, 1),
