@@ -7,6 +7,7 @@ Every stage (borderline, objects, subtraction) works on the same
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -92,9 +93,29 @@ def make_frame(image: Image, *, name: str = "image") -> Frame:
     if s > 1:
         small = np.asarray(cv2.resize(img, (w // s, h // s), interpolation=cv2.INTER_AREA))
     hsv = np.asarray(cv2.cvtColor(small, cv2.COLOR_RGB2HSV_FULL), dtype=np.uint8)
-    sample = np.ascontiguousarray(hsv[::3, ::3])
+    sample = every_third_pixel(hsv)
     sat, hue = background_color(sample)
     return Frame(img, s, small, hsv, background_value(sample, sat, hue), sat, hue)
+
+
+@lru_cache(maxsize=8)
+def _third_pixel_columns(width: int) -> NDArray[np.intp]:
+    """Offsets in a row of an (h, ``width``, 3) image of the channels of every third pixel."""
+    cols = ((np.arange(0, width, 3) * 3)[:, None] + np.arange(3)).ravel()
+    cols.flags.writeable = False
+    return cols
+
+
+def every_third_pixel(image: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """``image[::3, ::3]`` as a C-contiguous copy, of a C-contiguous (h, w, 3) image.
+
+    One gather of precomputed row offsets per image width: numpy's strided
+    copy of 3-byte pixels costs several times as much.
+    """
+    h, w = image.shape[:2]
+    cols = _third_pixel_columns(w)
+    rows = image.reshape(h, w * 3)[::3]
+    return np.take(rows, cols, axis=1).reshape(rows.shape[0], -1, 3)
 
 
 def background_color(hsv: NDArray[np.uint8]) -> tuple[float, float]:
@@ -156,5 +177,6 @@ __all__ = [
     "TABLE_SAT_BAND",
     "Frame",
     "analysis_scale",
+    "every_third_pixel",
     "make_frame",
 ]
