@@ -154,3 +154,37 @@ def test_a_landing_map_commands_the_move_that_lands_the_cube_where_chosen() -> N
     assert commanded[1] / abs(commanded[0]) == pytest.approx(sideways / travel, rel=1e-6)
     with pytest.raises(InvalidInputError):
         Landing("pull", ((1.0, 0.0), (0.0, 0.0)), (0.0, 0.0))
+
+
+def test_a_blocker_is_slid_out_of_a_diagonal_corridor_chosen_with_the_slide() -> None:
+    """Pull a, push b, pull c (demonstrated order): b sits in every corridor of a's pull; a
+    slide of b along the line out of one diagonal corridor (searched with that corridor,
+    not slide by slide) opens it, and b's push and c's pull stay clear afterwards."""
+    pos = {"b_a": (0.242, -0.25), "b_b": (0.076, -0.227), "b_c": (0.246, -0.105)}
+    keys = [StepKey("pull", "b_a", 0), StepKey("push", "b_b", 1), StepKey("pull", "b_c", 2)]
+    assert not any(o.clear for o in REF.options("pull", "b_a", pos, LINE))
+    sched = REF.schedule(keys, pos, LINE)
+    assert sched.blocked is None
+    assert [m.motion.symbol for m in sched.moves] == ["b_a", "b_b", "b_c"]
+    first = sched.moves[0]
+    assert [s.symbol for s in first.clearing] == ["b_b"]
+    slide = first.clearing[0]
+    assert slide.clear and slide.destination[0] == pytest.approx(pos["b_b"][0], abs=1e-9)
+    assert first.motion.angle_deg != 0.0
+    assert all(m.motion.clear for m in sched.moves)
+
+
+def test_a_shallower_destination_is_taken_only_when_no_full_depth_one_is_clear() -> None:
+    """Near cubes 8 cm apart just short of the line's zone depth leave no full-depth
+    destination for a pull between them; a shallower one, still clear of the straddle band,
+    is clear."""
+    zone_depth = PrimitiveGeometry().zone_depth
+    pos = {"b_red": (0.25, -0.18), **{f"b_n{i}": (0.04, -0.26 + 0.08 * i) for i in range(3)}}
+    r = REF.refine("pull", "b_red", pos, LINE)
+    assert r is not None and r.clear
+    depth = 0.15 - r.destination[0]
+    shallowest = zone_depth + min(RefinerSettings().extra_depths)
+    assert shallowest - 1e-9 <= depth < zone_depth
+    assert shallowest > 0.025 + 0.02  # centre a cube's half edge beyond the 2 cm band
+    alone = REF.refine("pull", "b_red", {"b_red": (0.25, -0.18)}, LINE)
+    assert alone is not None and 0.15 - alone.destination[0] == pytest.approx(zone_depth)

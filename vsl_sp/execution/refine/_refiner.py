@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from vsl_sp.errors import InvalidInputError
 from vsl_sp.execution.geometry import LineLike, PrimitiveGeometry, unit2
+from vsl_sp.execution.refine._clearing import Way, find_ways
 from vsl_sp.execution.refine._geometry import (
     CorridorGeometry,
     Workspace,
@@ -28,16 +29,14 @@ from vsl_sp.execution.refine._geometry import (
     push_pull_targets,
     slide_targets,
 )
+from vsl_sp.execution.refine._schedule import schedule
 from vsl_sp.execution.refine._types import (
     MOVE_SIGN,
-    Blocked,
     Refinement,
     RefinerSettings,
     Schedule,
-    ScheduledMove,
     StepKey,
     _Candidates,
-    eligible,
 )
 
 FloatArray = NDArray[np.float64]
@@ -70,7 +69,7 @@ class Refiner:
     _cache: dict[object, _Candidates] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
-    _ways: dict[object, tuple[tuple[Refinement, ...], Refinement] | None] = field(
+    _ways: dict[object, list[Way]] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
 
@@ -118,7 +117,9 @@ class Refiner:
                 c, MOVE_SIGN[action], point, n, angles, depths, p.min_travel
             )
             extra = np.abs((targets - point) @ n) - p.zone_depth
-            cost = np.abs(angles) + 2.0 * extra
+            cost = (
+                np.abs(angles) + 2.0 * np.abs(extra) + np.where(extra < -1e-9, s.shallow_cost, 0.0)
+            )
         commands = commanded_targets(c, targets, s.landing_of(action), g)
         reach, end, dirs, offset = contact_palms(action, c, commands, p, g)
         palms = hand_points(reach, end, dirs, p)
@@ -144,7 +145,8 @@ class Refiner:
             ],
             axis=1,
         )
-        gaps = corridor_gaps(cube_path, polyline(palms), others, g)
+        hand_path = polyline(palms)
+        gaps = corridor_gaps(cube_path, hand_path, others, g)
         clearance = gaps.min(axis=1) if gaps.shape[1] else np.full(len(targets), math.inf)
         clear = clearance >= g.margin
         if reserved is not None and len(reserved[0]) and len(targets):
@@ -165,6 +167,8 @@ class Refiner:
             gaps[order],
             clear[order],
             names,
+            cube_path[order],
+            hand_path[order],
         )
 
     def options(
@@ -230,70 +234,35 @@ class Refiner:
         line: LineLike,
         depth: int | None = None,
         reserved: Boxes | None = None,
-    ) -> tuple[tuple[Refinement, ...], Refinement] | None:
+    ) -> Way | None:
         """Clearing slides (fewest, then shortest) after which ``action`` on ``symbol`` is clear.
 
-        The cubes slid are those in the way of any considered corridor and the
-        moved cube itself; each slide runs along the line (its zone unchanged)
-        and must itself be clear. ``None`` when no combination of at most
-        ``depth`` (default ``settings.max_clearing``) slides works.
+        Searched jointly with the destination (:mod:`~vsl_sp.execution.refine._clearing`):
+        the cubes in the way of one candidate corridor are slid along the line
+        (their zones unchanged) out of it, or the moved cube itself is slid
+        first; each slide must itself be clear. ``None`` when no way with at
+        most ``depth`` (default ``settings.max_clearing``) slides is found.
         """
-        budget = self.settings.max_clearing if depth is None else depth
-        return _memo(
-            self._ways,
-            (budget, _memo_key(action, symbol, positions, line, reserved)),
-            lambda: self._clear_way(action, symbol, positions, line, budget, reserved),
-            limit=5000,
-        )
+        ways = self.clearing_ways(action, symbol, positions, line, depth, reserved)
+        return ways[0] if ways else None
 
-    def _clear_way(
+    def clearing_ways(
         self,
         action: str,
         symbol: str,
         positions: Mapping[str, tuple[float, float]],
         line: LineLike,
-        budget: int,
-        reserved: Boxes | None,
-    ) -> tuple[tuple[Refinement, ...], Refinement] | None:
-        cands = self._candidates(action, symbol, positions, line, reserved)
-        if not len(cands.targets):
-            return None
-        if cands.clear[0]:
-            return (), self._refinement(cands, 0)
-        if budget <= 0:
-            return None
-        blocking = np.nonzero((cands.gaps < self.corridor.margin).any(axis=0))[0]
-        movers = [symbol, *(cands.names[j] for j in blocking)]
-        for depth in range(1, budget + 1):  # fewest slides first: one slide if one does
-            best: tuple[tuple[Refinement, ...], Refinement] | None = None
-            best_key = math.inf
-            for mover in movers:
-                slides = self._candidates("slide", mover, positions, line, reserved)
-                found: list[tuple[tuple[Refinement, ...], Refinement]] = []
-                for i in range(len(slides.targets)):
-                    if not slides.clear[i] or len(found) >= 2:
-                        break
-                    way = slides.targets[i] - slides.start
-                    if found and float(way @ found[0][0][0].approach) <= 0.0:
-                        continue  # the next length the same way, not the other way
-                    to = (float(slides.targets[i][0]), float(slides.targets[i][1]))
-                    moved = {**positions, mover: to}
-                    rest = self.clear_way(action, symbol, moved, line, depth - 1, reserved)
-                    if rest is not None:
-                        found.append(((self._refinement(slides, i), *rest[0]), rest[1]))
-                # one slide length beyond the shortest that opens the corridor, where that
-                # opens it too: a slide's landing scatter (~1 cm) then leaves it open
-                pick = found[-1] if found else None
-                if pick is None:
-                    continue
-                length = sum(
-                    float(np.hypot(*(r.goals.cube_target - r.goals.cube_start))) for r in pick[0]
-                )
-                if length < best_key:
-                    best, best_key = pick, length
-            if best is not None:
-                return best
-        return None
+        depth: int | None = None,
+        reserved: Boxes | None = None,
+    ) -> list[Way]:
+        """Every way :meth:`clear_way` found, best first."""
+        budget = self.settings.max_clearing if depth is None else depth
+        return _memo(
+            self._ways,
+            (budget, _memo_key(action, symbol, positions, line, reserved)),
+            lambda: find_ways(self, action, symbol, positions, line, budget, reserved),
+            limit=5000,
+        )
 
     # -- many steps ----------------------------------------------------------------
     def schedule(
@@ -308,123 +277,13 @@ class Refiner:
         Depth-first over the steps that may go next (:func:`eligible`, in plan
         order, so a demonstrated order is never broken and a step whose corridor
         is clear, or that clears another's, goes first) and over a few distinct
-        clear destinations of each (best first; a clearing move when none is
-        clear), until every step is placed or ``settings.max_expansions`` is
-        spent. When no complete schedule is found, the greedy one says which
-        step is blocked and why (``Schedule.blocked``).
+        clear destinations of each (best first; with clearing slides when none
+        is clear, or the cube itself slid first), until every step is placed or
+        ``settings.max_expansions`` is spent. When no complete schedule is
+        found, the greedy one says which step is blocked and why
+        (``Schedule.blocked``).
         """
-        for clearing in (False, True):  # a schedule without clearing moves if there is one
-            if clearing and self.settings.max_clearing <= 0:
-                break
-            budget = [self.settings.max_expansions]
-            pending = list(range(len(steps)))
-            found = self._search(steps, pending, dict(positions), line, budget, clearing)
-            if found is not None:
-                return Schedule(found)
-        return self._greedy(steps, positions, line)
-
-    def _choices(
-        self,
-        steps: Sequence[StepKey],
-        pending: Sequence[int],
-        i: int,
-        pos: Mapping[str, tuple[float, float]],
-        line: LineLike,
-        clearing: bool,
-    ) -> list[ScheduledMove]:
-        """Clear motions of step ``i`` (``clearing``: those needing clearing slides first)."""
-        key = steps[i]
-        reserved = self._reserved(steps, pending, i, pos, line)
-        cands = self._candidates(key.action, key.symbol, pos, line, reserved)
-        picks: list[ScheduledMove] = []
-        for j in range(len(cands.targets)):
-            if not cands.clear[j] or len(picks) >= self.settings.branching:
-                break
-            t = cands.targets[j]
-            if any(np.hypot(*(t - m.motion.goals.cube_target)) < 0.02 for m in picks):
-                continue
-            picks.append(ScheduledMove(i, (), self._refinement(cands, j)))
-        if not clearing:
-            return picks
-        if not picks:
-            way = self.clear_way(key.action, key.symbol, pos, line, None, reserved)
-            return [ScheduledMove(i, way[0], way[1])] if way is not None else []
-        picks = []
-        if self.settings.max_clearing > 0:
-            # or first slide the cube itself, one shortest slide each way: another start
-            # may leave the later steps' corridors free
-            slides = self._candidates("slide", key.symbol, pos, line, reserved)
-            ways: set[tuple[float, float]] = set()
-            for j in range(len(slides.targets)):
-                if not slides.clear[j]:
-                    break
-                way2 = (slides.targets[j] - cands.start).round(3)
-                side = (float(np.sign(way2[0])), float(np.sign(way2[1])))
-                if side in ways:
-                    continue
-                ways.add(side)
-                slide = self._refinement(slides, j)
-                moved = {**pos, key.symbol: slide.destination}
-                r = self.refine(key.action, key.symbol, moved, line, reserved)
-                if r is not None and r.clear:
-                    picks.append(ScheduledMove(i, (slide,), r))
-        return picks
-
-    def _search(
-        self,
-        steps: Sequence[StepKey],
-        pending: list[int],
-        pos: dict[str, tuple[float, float]],
-        line: LineLike,
-        budget: list[int],
-        slides: bool = True,
-    ) -> tuple[ScheduledMove, ...] | None:
-        if not pending:
-            return ()
-        free = [pending[k] for k in eligible([steps[j] for j in pending])]
-        tries = [(i, False) for i in free] + ([(i, True) for i in free] if slides else [])
-        for i, clearing in tries:
-            for move in self._choices(steps, pending, i, pos, line, clearing):
-                budget[0] -= 1
-                if budget[0] < 0:
-                    return None
-                after = dict(pos)
-                for r in (*move.clearing, move.motion):
-                    after[r.symbol] = r.destination
-                rest = self._search(
-                    steps, [j for j in pending if j != i], after, line, budget, slides
-                )
-                if rest is not None:
-                    return (move, *rest)
-        return None
-
-    def _greedy(
-        self,
-        steps: Sequence[StepKey],
-        positions: Mapping[str, tuple[float, float]],
-        line: LineLike,
-    ) -> Schedule:
-        pending = list(range(len(steps)))
-        pos = dict(positions)
-        moves: list[ScheduledMove] = []
-        while pending:
-            free = [pending[i] for i in eligible([steps[i] for i in pending])]
-            chosen = next(
-                (
-                    c[0]
-                    for clearing in (False, True)
-                    for i in free
-                    if (c := self._choices(steps, pending, i, pos, line, clearing))
-                ),
-                None,
-            )
-            if chosen is None:
-                return Schedule(tuple(moves), self._why(free[0], steps[free[0]], pos, line))
-            for r in (*chosen.clearing, chosen.motion):
-                pos[r.symbol] = r.destination
-            moves.append(chosen)
-            pending.remove(chosen.index)
-        return Schedule(tuple(moves))
+        return schedule(self, steps, positions, line)
 
     def corridor_of(
         self,
@@ -452,54 +311,6 @@ class Refiner:
         cube_path = polyline(np.stack([c, targets[0]])[None])[0]
         hand_path = polyline(hand_points(reach, end, dirs, p))[0]
         return footprint_boxes(cube_path, hand_path, g)
-
-    def _reserved(
-        self,
-        steps: Sequence[StepKey],
-        pending: Sequence[int],
-        chosen: int,
-        positions: Mapping[str, tuple[float, float]],
-        line: LineLike,
-    ) -> Boxes:
-        parts = [
-            self.corridor_of(steps[j].action, steps[j].symbol, positions, line)
-            for j in pending
-            if j != chosen and steps[j].symbol != steps[chosen].symbol
-        ]
-        if not parts:
-            return np.zeros((0, 2)), np.zeros((0, 2))
-        return np.concatenate([a for a, _ in parts]), np.concatenate([b for _, b in parts])
-
-    def _why(
-        self,
-        index: int,
-        key: StepKey,
-        positions: Mapping[str, tuple[float, float]],
-        line: LineLike,
-    ) -> Blocked:
-        opts = self.options(key.action, key.symbol, positions, line)
-        m = self.corridor.margin
-        if not opts:
-            return Blocked(
-                index,
-                key.symbol,
-                (key.symbol,),
-                f"{key.action} {key.symbol}: no destination in the target zone lies within "
-                "the arm's reach",
-            )
-        blockers = sorted({b for o in opts for b in o.blockers})
-        best = opts[0]
-        return Blocked(
-            index,
-            key.symbol,
-            (key.symbol, *blockers),
-            f"{key.action} {key.symbol}: every corridor within "
-            f"{self.settings.max_angle_deg:g} degrees of the line's normal passes within "
-            f"{m * 1e3:.0f} mm of {', '.join(blockers)} (best clearance "
-            f"{best.clearance_m * 1e3:.0f} mm, to {best.nearest}), and no "
-            f"{self.settings.max_clearing} slides along the line keeping the cubes in their "
-            "zones open one",
-        )
 
 
 def _memo(cache: dict[object, _V], key: object, compute: Callable[[], _V], *, limit: int) -> _V:

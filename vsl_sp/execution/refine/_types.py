@@ -110,6 +110,10 @@ class _Candidates:
     gaps: FloatArray
     clear: NDArray[np.bool_]
     names: tuple[str, ...]
+    cube_path: FloatArray
+    """Moved-cube centres along each motion, shape (K, S, 2)."""
+    hand_path: FloatArray
+    """Palm points along each motion's low part, shape (K, S', 2)."""
 
 
 @dataclass(frozen=True)
@@ -192,7 +196,13 @@ class RefinerSettings:
         Approach directions tried: the line's normal rotated by up to
         ``max_angle_deg`` either way in steps of ``angle_step_deg``.
     extra_depths
-        Destination depths tried beyond the library's ``zone_depth``, metres.
+        Destination depths tried beyond the library's ``zone_depth``, metres; a
+        negative one (shallower, still well clear of the straddle band) costs
+        ``shallow_cost`` more, so it is taken only where no full-depth
+        destination is clear (a cube packed in beside the destination).
+    shallow_cost
+        Extra cost of a destination shallower than ``zone_depth`` (a radian of
+        approach angle costs 1, a destination in a later step's corridor 1).
     slide_distances
         Lengths of the clearing slides tried, metres.
     max_clearing
@@ -207,6 +217,9 @@ class RefinerSettings:
         Distinct clear destinations of one step the schedule search tries.
     max_expansions
         Motions the schedule search places at most before it gives up.
+    clearing_candidates
+        Blocked candidate motions (fewest cubes in the way first) whose blockers
+        a clearing search tries to slide out of the way.
     landing
         How the cubes land per action (:class:`Landing`); an action without one
         lands where it is commanded.
@@ -214,12 +227,14 @@ class RefinerSettings:
 
     max_angle_deg: float = 25.0
     angle_step_deg: float = 5.0
-    extra_depths: tuple[float, ...] = (0.0, 0.015, 0.03, 0.045)
+    extra_depths: tuple[float, ...] = (-0.015, 0.0, 0.015, 0.03, 0.045)
     slide_distances: tuple[float, ...] = (0.02, 0.035, 0.05, 0.065, 0.08, 0.095, 0.11)
+    shallow_cost: float = 1.5
     max_clearing: int = 2
     lateral_follow: float = 0.5
     branching: int = 4
     max_expansions: int = 80
+    clearing_candidates: int = 12
     landing: tuple[Landing, ...] = ()
 
     def landing_of(self, action: str) -> Landing | None:
