@@ -110,14 +110,20 @@ def corridor_geometry(
     )
 
 
-def workspace(primitive: PrimitiveGeometry | None = None) -> Workspace:
+def workspace(
+    primitive: PrimitiveGeometry | None = None, corridor: CorridorGeometry | None = None
+) -> Workspace:
     """Cube centres in :data:`sim.scene.REACHABLE_AREA`; palm points within a push's or
-    a pull's approach of it along x and within the knuckle bar's reach along y."""
+    a pull's approach of it along x and, along y, within a clearing slide's approach of it
+    (the side of the hand, ``corridor.slide_lead``, a standoff beside a cube at the
+    area's edge), so a cube there can be slid inward. The arm reaches these palm points
+    with the palm held square to the hand axis (``tests/sim/test_scene_reach.py``)."""
     g = primitive or PrimitiveGeometry()
     a = REACHABLE_AREA
     push = g.cube_half + g.standoff + g.push_face_offset
     pull = g.cube_half + g.standoff + g.pull_face_offset
-    side = g.cube_half + g.standoff + 0.02
+    lead = corridor.slide_lead if corridor is not None else g.hand_half_width
+    side = g.cube_half + g.standoff + lead
     return Workspace(
         cube_min=(a.x_min, a.y_min),
         cube_max=(a.x_max, a.y_max),
@@ -136,10 +142,11 @@ def refiner(
     from sim.arm._landing import LANDING  # _landing measures with this function
 
     prim = primitive or PrimitiveGeometry()
+    corridor = corridor_geometry(model, primitive=prim)
     return Refiner(
         prim,
-        corridor_geometry(model, primitive=prim),
-        workspace(prim),
+        corridor,
+        workspace(prim, corridor),
         settings or RefinerSettings(landing=LANDING),
     )
 
