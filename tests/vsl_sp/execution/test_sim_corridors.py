@@ -172,3 +172,17 @@ def test_a_packed_scene_is_refused_before_any_motion() -> None:
     assert details["cubes"][0] == "b_red" and len(details["cubes"]) >= 2
     assert "red" in details["colors"] and err.value.code == "infeasible_scene"
     assert max(float(np.linalg.norm(after[k] - before[k])) for k in before) < 1e-3
+
+
+def test_a_cube_at_the_reachable_areas_y_edge_can_be_slid_inward() -> None:
+    """The palm stands beside a cube to slide it (side of the hand, standoff): the
+    workspace lets it stand there for a cube at either y edge of the reachable area."""
+    from sim.scene import REACHABLE_AREA
+
+    with Simulator(SceneSpec((ObjectSpec("red", Zone.NEAR),))) as sim:
+        ref = refiner(sim.model, taught_library().geometry)
+        line = sim.borderline
+    a = REACHABLE_AREA
+    for y, inward in ((a.y_min, 1.0), (a.y_max, -1.0)):
+        opts = ref.options("slide", "r", {"r": (0.05, y)}, line)
+        assert any(o.approach[1] * inward > 0.9 for o in opts), (y, [o.approach for o in opts])
