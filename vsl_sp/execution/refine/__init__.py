@@ -15,8 +15,10 @@ perceived cube positions:
   order leaves free (:func:`eligible`), the first whose corridor is clear, so
   a move that clears another's corridor goes first;
 * **clearing moves** (:meth:`Refiner.clear_way`): when no corridor is clear,
-  slides of the blocking cubes (or of the moved one) along the line, which
-  keep every cube in its zone, so the symbolic plan is unchanged;
+  slides along the line, which keep every cube in its zone (so the symbolic
+  plan is unchanged), searched together with the corridor they open: the cubes
+  in the way of one candidate corridor are slid out of it, or the moved cube
+  itself is slid first (``_clearing``); the schedule search is ``_schedule``;
 * **landing** (:class:`Landing`): a cube moved obliquely slides along the
   hand and drifts a little sideways; the robot's measured landing map is
   inverted so the cube lands where chosen and the next steps are planned
