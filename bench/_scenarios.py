@@ -20,9 +20,11 @@ Sets (tasks learned from symbolic demonstrations with :func:`vsl_sp.learning.lea
   cubes in random zones, at least one far cube whose straight pull corridor
   passes within the margin of another cube;
 * ``order4``: a four-cube demonstrated order (pull, push, pull, push);
-* ``packed``: a wall of five cubes 3 cm apart across the whole reach (in the
-  near zone, with far cubes to pull through it, or in the far zone, with near
-  cubes to push through it): the executor must refuse before any motion.
+* ``packed``: a wall of five cubes 3 cm apart across the whole reach in the near
+  zone, with one or two far cubes behind it that keep-all-near must pull through
+  it: the executor must refuse before any motion. (A wall in the far zone is not
+  infeasible under keep-all-near: the task then pulls the wall's own cubes, and
+  the refinement found that through the gaps, ground truth agreeing.)
 """
 
 from __future__ import annotations
@@ -159,19 +161,18 @@ def scene_of(name: str, rng: np.random.Generator) -> SceneSpec:
 
 
 def _packed(rng: np.random.Generator, offset: float) -> SceneSpec:
-    """A wall of five cubes 3 cm apart across the reach, one or two cubes to move through it."""
+    """A near wall of five cubes 3 cm apart across the reach, one or two far cubes behind it."""
     line_x = 0.15 + offset
-    wall_near = bool(rng.random() < 0.5)
     depth = float(rng.uniform(0.075, 0.095))
-    wall_x = line_x - depth if wall_near else line_x + depth
-    wall_zone, other_zone = (Zone.NEAR, Zone.FAR) if wall_near else (Zone.FAR, Zone.NEAR)
+    wall_x = line_x - depth
+    wall_zone, other_zone = Zone.NEAR, Zone.FAR
     pitch = 0.08  # 5 cm cubes, 3 cm gaps: sim.scene.MIN_CLEARANCE_M
     y0 = REACHABLE_AREA.y_min + 0.02
     objs = [ObjectSpec(COLOURS[i], wall_zone, wall_x, y0 + i * pitch) for i in range(5)]
     movers = int(rng.integers(1, 3))
     ys = rng.choice(np.arange(5), size=movers, replace=False)
     for j, i in enumerate(sorted(ys)):
-        x = line_x + 0.1 if wall_near else line_x - 0.1  # across the line, behind the wall
+        x = line_x + 0.1  # across the line, behind the wall
         y = y0 + i * pitch + float(rng.uniform(-0.01, 0.01))
         objs.append(ObjectSpec(("cyan", "magenta")[j], other_zone, x, y))
     return SceneSpec(tuple(objs), seed=int(rng.integers(1 << 31)), borderline_offset=offset)
