@@ -33,7 +33,8 @@ condition. Speed on those pairs: *warm* (the borderline of that camera pose
 and table already found, as in a demonstration's second and later pairs) and
 *cold* (found afresh), median and p90 wall and CPU ms, with the load average.
 Targets: 0 silent wrong, refusals <= 1 %, touching/occluding >= 99.5 % right,
-warm median <= 3 ms and p90 <= 5 ms per camera.
+warm median <= 3 ms and p90 <= 5 ms per camera. ``--only-seeds S [S ...]``
+judges just those seeds' pairs and prints each outcome (to reproduce one).
 """
 
 from __future__ import annotations
@@ -466,6 +467,18 @@ def appearance_speed(seeds: dict[str, list[int]], runs: int) -> dict[str, float]
     return out
 
 
+def appearance_seeds(seeds: list[int]) -> int:
+    """``--appearance random --only-seeds S...``: judge the pairs of these seeds only
+    (to reproduce a failure) and print each one's outcome and conditions."""
+    for s in seeds:
+        res = _judge_seed(s)
+        if not res:
+            print(f"seed {s}: no case")
+        for _, camera, outcome, keys, why, _ in res:
+            print(f"seed {s} {camera}: {outcome} {why or ''}  [{', '.join(keys[1:])}]")
+    return 0
+
+
 def appearance_main(args: argparse.Namespace) -> int:
     """``--appearance random``: accuracy by condition and speed on the test set."""
     t_start = time.perf_counter()
@@ -546,7 +559,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--jobs", type=int, default=1, help="processes making appearance pairs (default 1)"
     )
+    parser.add_argument(
+        "--only-seeds",
+        metavar="SEED",
+        type=int,
+        nargs="+",
+        help="with --appearance: judge only these seeds' pairs and print each outcome",
+    )
     args = parser.parse_args(argv)
+    if args.appearance and args.only_seeds:
+        return appearance_seeds(args.only_seeds)
     if args.appearance:
         return appearance_main(args)
 
