@@ -25,6 +25,7 @@ from vsl_sp.perception.objects._find import (
     motion_window,
 )
 from vsl_sp.perception.objects._hue import (
+    CLIP_SHIFT_DEG,
     MIN_RELIABLE_FRACTION,
     MIN_SPLIT_HUE_GAP_DEG,
     RELIABLE_CLASS_FRACTION,
@@ -50,6 +51,7 @@ from vsl_sp.perception.regions import (
 )
 
 __all__ = [
+    "CLIP_SHIFT_DEG",
     "CLIP_VALUE",
     "HUE_BINS",
     "MAX_AREA_FRACTION",

@@ -35,6 +35,13 @@ MIN_RELIABLE_FRACTION = 0.03
 of it and 8 pixels (else by all its pixels): seen from above, a clipped cube
 shows little more than the unclipped rim of its side faces."""
 
+CLIP_SHIFT_DEG = 25.0
+"""A hue class of a region with too few unclipped pixels to be placed on the hue
+circle (:func:`_enough_reliable`: a lit face brighter than the sensor's range) is
+the false hue of the nearest placed class within this distance, and joins it: a
+clipped orange top face reads 49 degrees (yellow) over a 32-degree side face;
+clipping moves a hue by under 20 degrees."""
+
 
 def hue_class_groups(
     hist: NDArray[np.int64],
@@ -58,7 +65,9 @@ def hue_class_groups(
     reliable_hist
         The same counts over the region's unclipped pixels only
         (:func:`reliable_hue_mask`): a class whose pixels are mostly unclipped
-        (:func:`_enough_reliable`) takes its median from them.
+        (:data:`RELIABLE_CLASS_FRACTION`) takes its median from them; one with
+        too few of them to be placed (:func:`_enough_reliable`) joins the nearest
+        placed class within :data:`CLIP_SHIFT_DEG`.
 
     Returns
     -------
@@ -67,19 +76,34 @@ def hue_class_groups(
         order of their first class.
     """
     medians = []
+    placed = []
     for k in classes:
         own = np.where(lut == k, hist, 0)
+        ok = True
         if reliable_hist is not None:
             rel = np.where(lut == k, reliable_hist, 0)
-            if int(rel.sum()) >= RELIABLE_CLASS_FRACTION * int(own.sum()):
+            n_rel, n = int(rel.sum()), int(own.sum())
+            ok = _enough_reliable(n_rel, n)
+            if n_rel >= RELIABLE_CLASS_FRACTION * n:
                 own = rel
         medians.append(histogram_median_hue(own))
+        placed.append(ok)
     group = list(range(len(classes)))
+
+    def join(i: int, j: int) -> None:
+        nonlocal group
+        gi, gj = group[i], group[j]
+        group = [gi if g == gj else g for g in group]
+
     for i in range(len(classes)):
         for j in range(i + 1, len(classes)):
             if float(hue_distance(medians[i], medians[j])) < min_gap_deg:
-                gi, gj = group[i], group[j]
-                group = [gi if g == gj else g for g in group]
+                join(i, j)
+    for i in (i for i in range(len(classes)) if not placed[i]):
+        near = [(float(hue_distance(medians[i], medians[j])), j) for j in range(len(classes))]
+        near = [(d, j) for d, j in near if placed[j] and d <= CLIP_SHIFT_DEG]
+        if near:
+            join(min(near)[1], i)
     out: dict[int, list[int]] = {}
     for k, g in zip(classes, group, strict=True):
         out.setdefault(g, []).append(k)
@@ -147,6 +171,14 @@ def split_by_hue(
     if len(major) > 1:
         rel = sub & reliable[y : y + bh, x : x + bw]
         rhist = np.bincount(hbox[rel], minlength=256)
+        rcounts = np.bincount(lut, weights=rhist, minlength=n_classes)
+        if any(not _enough_reliable(int(rcounts[k]), int(counts[k])) for k in major):
+            # a clipped face may join a class too small to split off on its own
+            major += [
+                k
+                for k in range(1, n_classes)
+                if k not in major and _enough_reliable(int(rcounts[k]), int(counts[k]))
+            ]
         groups = hue_class_groups(hist, lut, major, reliable_hist=rhist)
     else:
         groups = [major]

@@ -1,0 +1,53 @@
+"""Hue classes of one region (``vsl_sp.perception.objects``), on hue histograms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vsl_sp.perception.colors import DEFAULT_PALETTE
+from vsl_sp.perception.objects import CLIP_SHIFT_DEG, hue_class_groups
+
+LUT = DEFAULT_PALETTE.hue_lut()
+
+
+def _code(deg: float) -> int:
+    return round(deg * 256.0 / 360.0) % 256
+
+
+def _class(name: str) -> int:
+    return DEFAULT_PALETTE.names.index(name) + 1
+
+
+def _hist(counts: dict[float, int]) -> np.ndarray:
+    h = np.zeros(256, np.int64)
+    for deg, n in counts.items():
+        h[_code(deg)] += n
+    return h
+
+
+def test_a_clipped_face_joins_the_cube_whose_side_it_tops() -> None:
+    """A lit orange top face with its red channel clipped reads 49 degrees (yellow)
+    above a 32-degree side face; none of its pixels is unclipped, so its hue is no
+    evidence of a second cube: one group (appearance seed 558)."""
+    hist = _hist({32.0: 412, 49.0: 276})
+    reliable = _hist({32.0: 353})
+    classes = [_class("orange"), _class("yellow")]
+    assert hue_class_groups(hist, LUT, classes, reliable_hist=reliable) == [classes]
+    # with unclipped yellow pixels it is a yellow cube touching the orange one
+    reliable_both = _hist({32.0: 353, 49.0: 200})
+    assert hue_class_groups(hist, LUT, classes, reliable_hist=reliable_both) == [
+        [_class("orange")],
+        [_class("yellow")],
+    ]
+
+
+@pytest.mark.parametrize("far", [30.0, 150.0])
+def test_a_clipped_face_far_in_hue_from_every_placed_class_stays_apart(far: float) -> None:
+    """Clipping shifts a hue by under :data:`CLIP_SHIFT_DEG`: a clipped region of a hue
+    farther from every unclipped one is another cube."""
+    hist = _hist({32.0: 400, 32.0 + far: 300})
+    reliable = _hist({32.0: 350})
+    a, b = _class("orange"), DEFAULT_PALETTE.class_of_hue(32.0 + far)
+    groups = hue_class_groups(hist, LUT, sorted([a, b]), reliable_hist=reliable)
+    assert sorted(groups) == sorted([[a], [b]])
