@@ -50,6 +50,14 @@ MIN_VISIBLE = 0.1
 HIDDEN_FRACTION = 0.6
 """Most (this fraction) of what is missing of it is covered by an object of another hue."""
 
+SHIFTED_FRACTION = 0.1
+"""A same-hue post object overlapping a pre object is that object displaced, not
+the same one in place, when motion both uncovered table where it was and covered
+table where it was not, each over at least this fraction of the pre object: a
+cube slid by a centimetre still overlaps itself (IoU 0.6) but gains and loses a
+strip of its side (17 % or more); a cube partly hidden or revealed by another
+only loses or gains pixels of that other, and one in place neither."""
+
 _REFERENCE_VALUE = 160.0
 _KERNEL3 = np.ones((3, 3), np.uint8)
 
@@ -230,13 +238,35 @@ def find_moved(
         reg = regions[k]
         return int(np.count_nonzero(moving[boxes[k]] & reg)) >= moved_fraction * int(reg.sum())
 
+    def shifted(i: int, j: int) -> bool:
+        """Pre blob i and post blob j (0-based) are one object displaced a little."""
+        least = SHIFTED_FRACTION * int(regions_pre[i].sum())
+        if np.count_nonzero(moving[boxes_pre[i]]) < least:
+            return False  # it lost no strip to motion (the common case: it stayed)
+        a, b = boxes_pre[i], boxes_post[j]
+        rows = slice(min(a[0].start, b[0].start), max(a[0].stop, b[0].stop))
+        cols = slice(min(a[1].start, b[1].start), max(a[1].stop, b[1].stop))
+        was = pre.labels[rows, cols] == pre.blobs[i].label
+        now = post.labels[rows, cols] == post.blobs[j].label
+        moving_box = moving[rows, cols]
+        gained = now & ~was & (pre.labels[rows, cols] == 0) & moving_box
+        lost = was & ~now & (post.labels[rows, cols] == 0) & moving_box
+        return int(np.count_nonzero(gained)) >= least and int(np.count_nonzero(lost)) >= least
+
     hidden_by = _visibility(pre, post, boxes_pre, regions_pre)
     areas_post = [int(r.sum()) for r in regions_post]
     stayed_pre: set[int] = set()
     stayed_post: set[int] = set()
     occluded: list[int] = []
+    shifted_pre: set[int] = set()
+    shifted_post: set[int] = set()
     for i, p in enumerate(pre.blobs):
-        same = [j for j, q in enumerate(post.blobs) if _same_hue(p, q)]
+        same = [j for j, q in enumerate(post.blobs) if _same_hue(p, q) and iou(i, j) > 0]
+        displaced = {j for j in same if shifted(i, j)}
+        if displaced:
+            shifted_pre.add(i + 1)
+            shifted_post.update(j + 1 for j in displaced)
+        same = [j for j, q in enumerate(post.blobs) if _same_hue(p, q) and j not in displaced]
         if any(iou(i, j) >= stayed_iou for j in same):
             stayed_pre.add(i + 1)
             stayed_post.update(j + 1 for j in same if iou(i, j) >= stayed_iou)
@@ -250,15 +280,18 @@ def find_moved(
     P = [
         i + 1
         for i in range(len(pre.blobs))
-        if i + 1 not in stayed_pre and i + 1 not in occluded and moved(regions_pre, boxes_pre, i)
+        if i + 1 not in stayed_pre
+        and i + 1 not in occluded
+        and (i + 1 in shifted_pre or moved(regions_pre, boxes_pre, i))
     ]
     Q = [
         j + 1
         for j in range(len(post.blobs))
         if j + 1 not in stayed_post
-        and moved(regions_post, boxes_post, j)
+        and (j + 1 in shifted_post or moved(regions_post, boxes_post, j))
         and not any(
-            _same_hue(p, post.blobs[j]) and iou(i, j) >= stayed_iou for i, p in enumerate(pre.blobs)
+            _same_hue(p, post.blobs[j]) and iou(i, j) >= stayed_iou and j + 1 not in shifted_post
+            for i, p in enumerate(pre.blobs)
         )
     ]
     candidates: list[tuple[int, float, float, int, int]] = []
@@ -323,6 +356,7 @@ __all__ = [
     "MOTION_THRESHOLD",
     "MOVED_FRACTION",
     "SAME_HUE_DEG",
+    "SHIFTED_FRACTION",
     "STAYED_IOU",
     "Motion",
     "find_moved",

@@ -133,3 +133,18 @@ def test_cube_put_right_next_to_a_still_cube_of_its_colour_is_seen_moving() -> N
     assert obs.moved.color == "green"
     assert abs(obs.moved.post.pixel[0] - 194) < 2 and obs.moved.post.zone is Zone.FAR
     assert [o.color for o in obs.objects_post].count("green") == 2
+
+
+@pytest.mark.parametrize(("du", "dv"), [(9, 0), (0, -10), (7, 7)])
+def test_cube_slid_a_little_is_seen_moving(du: int, dv: int) -> None:
+    """A cube slid by a quarter of its side still overlaps itself (IoU above
+    :data:`~vsl_sp.perception.subtraction.STAYED_IOU`), but motion uncovered table
+    where it was and covered table where it is: it moved (appearance seed 440)."""
+    pre = draw_scene([*STILL, Square("green", 300, 380)])
+    post = draw_scene([*STILL, Square("green", 300 + du, 380 + dv)], noise=4.0, seed=du)
+    for recompute in (False, True):
+        obs = perceive_pair(pre, post, cache=None, recompute=recompute)
+        m = obs.moved
+        assert (m.color, m.pre.zone, m.post.zone) == ("green", Zone.NEAR, Zone.NEAR)
+        assert abs(m.post.pixel[0] - 300 - du) < 2 and abs(m.post.pixel[1] - 380 - dv) < 2
+        assert [o.color for o in obs.objects_post].count("green") == 1
