@@ -77,3 +77,47 @@ def test_touching_cubes_of_neighbouring_hues_are_two_cubes(seed: int, camera: st
     so one cube moved."""
     seen, truth, _ = _right(seed, camera)
     assert seen == truth
+
+
+@pytest.mark.parametrize(
+    ("seed", "camera"),
+    [(476, "overhead"), (546, "eye"), (596, "overhead"), (596, "eye"), (498, "eye")],
+)
+def test_a_clipped_face_does_not_split_its_cube_in_two(seed: int, camera: str) -> None:
+    """A lit face past the sensor's range has no unclipped pixel and a false hue (an
+    orange top reads yellow, a magenta one purple): it is not a second cube touching
+    the first, so one cube moved (once answered ``several_moved``), on the fast path
+    and on the one that recomputes everything."""
+    case = make_case(seed, camera=camera)
+    assert case is not None
+    for recompute in (False, True):
+        obs = perceive_pair(
+            case.pre, case.post, case.camera_model, cache=BorderlineCache(), recompute=recompute
+        )
+        assert (obs.moved.color, obs.moved.pre.zone, obs.moved.post.zone) == (
+            case.color,
+            case.before,
+            case.after,
+        )
+
+
+def test_a_partly_hidden_cube_with_a_clipped_top_is_not_occluded() -> None:
+    """Seed 558: the moved cube ends in front of an orange cube whose top face is
+    clipped (reads yellow); 46 % of it stays in view. Its top and sides are one cube
+    before, so what is left of it is found where it was: not ``occluded``."""
+    case = make_case(558, camera="eye")
+    assert (
+        case is not None
+        and case.visible_post["cube_orange"] > 0.4 * case.visible_pre["cube_orange"]
+    )
+    seen, truth, occluded = _right(558, "eye")
+    assert seen == truth
+    assert occluded == ()
+
+
+@pytest.mark.parametrize("camera", ["overhead", "eye"])
+def test_a_cube_slid_a_centimetre_is_seen_moving(camera: str) -> None:
+    """Seed 440: the cyan cube moves about a centimetre and still overlaps itself
+    (IoU about 0.6); it is moved, not ``nothing_moved``."""
+    seen, truth, _ = _right(440, camera)
+    assert seen == truth
