@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vsl_sp.perception.colors import DEFAULT_PALETTE
-from vsl_sp.perception.objects import CLIP_SHIFT_DEG, hue_class_groups
+from vsl_sp.perception.objects import hue_class_groups
 
 LUT = DEFAULT_PALETTE.hue_lut()
 
