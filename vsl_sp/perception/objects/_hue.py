@@ -35,12 +35,14 @@ MIN_RELIABLE_FRACTION = 0.03
 of it and 8 pixels (else by all its pixels): seen from above, a clipped cube
 shows little more than the unclipped rim of its side faces."""
 
-CLIP_SHIFT_DEG = 25.0
+CLIP_SHIFT_DEG = 21.0
 """A hue class of a region with too few unclipped pixels to be placed on the hue
 circle (:func:`_enough_reliable`: a lit face brighter than the sensor's range) is
-the false hue of the nearest placed class within this distance, and joins it: a
-clipped orange top face reads 49 degrees (yellow) over a 32-degree side face;
-clipping moves a hue by under 20 degrees."""
+the false hue of the nearest placed class within this distance (measured to that
+class's unclipped pixels), and joins it: a clipped orange top face reads 49 degrees
+(yellow) over a 32-degree side face (17 degrees); the clipped top of a yellow cube
+partly hidden by an orange one, 57.7 degrees, is 25 degrees from the orange cube's
+unclipped pixels and stays apart (appearance seeds 558 and 1338)."""
 
 
 def hue_class_groups(
@@ -75,8 +77,9 @@ def hue_class_groups(
         Groups of classes (single linkage on the median hues), each sorted, in
         order of their first class.
     """
-    medians = []
+    medians: list[float] = []
     placed = []
+    rel_medians: dict[int, float] = {}  # where a placed class sits by its unclipped pixels
     for k in classes:
         own = np.where(lut == k, hist, 0)
         ok = True
@@ -86,6 +89,8 @@ def hue_class_groups(
             ok = _enough_reliable(n_rel, n)
             if n_rel >= RELIABLE_CLASS_FRACTION * n:
                 own = rel
+            elif ok:
+                rel_medians[len(medians)] = histogram_median_hue(rel)
         medians.append(histogram_median_hue(own))
         placed.append(ok)
     group = list(range(len(classes)))
@@ -100,7 +105,10 @@ def hue_class_groups(
             if float(hue_distance(medians[i], medians[j])) < min_gap_deg:
                 join(i, j)
     for i in (i for i in range(len(classes)) if not placed[i]):
-        near = [(float(hue_distance(medians[i], medians[j])), j) for j in range(len(classes))]
+        near = [
+            (float(hue_distance(medians[i], rel_medians.get(j, medians[j]))), j)
+            for j in range(len(classes))
+        ]
         near = [(d, j) for d, j in near if placed[j] and d <= CLIP_SHIFT_DEG]
         if near:
             join(min(near)[1], i)
