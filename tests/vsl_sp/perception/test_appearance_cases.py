@@ -121,3 +121,12 @@ def test_a_cube_slid_a_centimetre_is_seen_moving(camera: str) -> None:
     (IoU about 0.6); it is moved, not ``nothing_moved``."""
     seen, truth, _ = _right(440, camera)
     assert seen == truth
+
+
+def test_a_partly_hidden_cube_with_a_clipped_top_is_not_joined_to_the_one_in_front() -> None:
+    """Seed 1338: the moved orange cube ends in front of a yellow one; what is left of
+    the yellow is its clipped top. It is not taken for a clipped face of the orange
+    cube: the yellow stayed (79 % in view), not ``occluded``."""
+    seen, truth, occluded = _right(1338, "eye")
+    assert seen == truth
+    assert occluded == ()

@@ -51,3 +51,17 @@ def test_a_clipped_face_far_in_hue_from_every_placed_class_stays_apart(far: floa
     a, b = _class("orange"), DEFAULT_PALETTE.class_of_hue(32.0 + far)
     groups = hue_class_groups(hist, LUT, sorted([a, b]), reliable_hist=reliable)
     assert sorted(groups) == sorted([[a], [b]])
+
+
+def test_a_clipped_face_is_measured_against_the_other_cubes_unclipped_pixels() -> None:
+    """Appearance seed 1338: an orange cube (its top clipped too, 139 of 1,102 pixels
+    unclipped, at 32 degrees) ends in front of a yellow one, leaving the yellow's
+    clipped top (57.7 degrees, 8 unclipped pixels). Measured from the orange cube's
+    unclipped hue, 25 degrees off, that is no clipped orange face: two groups."""
+    hist = _hist({32.3: 139, 39.0: 963, 57.7: 726, 53.4: 8})
+    reliable = _hist({32.3: 139, 53.4: 8})
+    classes = [_class("orange"), _class("yellow")]
+    assert hue_class_groups(hist, LUT, classes, reliable_hist=reliable) == [
+        [_class("orange")],
+        [_class("yellow")],
+    ]
