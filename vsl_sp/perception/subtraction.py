@@ -50,6 +50,14 @@ MIN_VISIBLE = 0.1
 HIDDEN_FRACTION = 0.6
 """Most (this fraction) of what is missing of it is covered by an object of another hue."""
 
+SHIFTED_FRACTION = 0.1
+"""A same-hue post object overlapping a pre object is that object displaced, not
+the same one in place, when motion both uncovered table where it was and covered
+table where it was not, each over at least this fraction of the pre object: a
+cube slid by a centimetre still overlaps itself (IoU 0.6) but gains and loses a
+strip of its side (17 % or more); a cube partly hidden or revealed by another
+only loses or gains pixels of that other, and one in place neither."""
+
 _REFERENCE_VALUE = 160.0
 _KERNEL3 = np.ones((3, 3), np.uint8)
 
@@ -255,12 +263,35 @@ def find_moved(
     ) -> bool:
         return int(np.count_nonzero(moving[boxes[k]] & regions[k])) >= moved_fraction * areas[k]
 
+    def shifted(i: int, j: int) -> bool:
+        """Pre blob i and post blob j (0-based) are one object displaced a little."""
+        least = SHIFTED_FRACTION * areas_pre[i]
+        if np.count_nonzero(moving[boxes_pre[i]]) < least:
+            return False  # it lost no strip to motion (the common case: it stayed)
+        a, b = boxes_pre[i], boxes_post[j]
+        rows = slice(min(a[0].start, b[0].start), max(a[0].stop, b[0].stop))
+        cols = slice(min(a[1].start, b[1].start), max(a[1].stop, b[1].stop))
+        was = pre.labels[rows, cols] == pre.blobs[i].label
+        now = post.labels[rows, cols] == post.blobs[j].label
+        moving_box = moving[rows, cols]
+        gained = now & ~was & (pre.labels[rows, cols] == 0) & moving_box
+        lost = was & ~now & (post.labels[rows, cols] == 0) & moving_box
+        return int(np.count_nonzero(gained)) >= least and int(np.count_nonzero(lost)) >= least
+
     hidden_by = _visibility(pre, post, boxes_pre, regions_pre, same_hue)
     stayed_pre: set[int] = set()
     stayed_post: set[int] = set()
     occluded: list[int] = []
+    shifted_pre: set[int] = set()
+    shifted_post: set[int] = set()
     for i in range(len(pre.blobs)):
-        same = [j for j in range(len(post.blobs)) if same_hue[i][j]]
+        displaced = {
+            j for j in range(len(post.blobs)) if same_hue[i][j] and iou(i, j) > 0 and shifted(i, j)
+        }
+        if displaced:
+            shifted_pre.add(i + 1)
+            shifted_post.update(j + 1 for j in displaced)
+        same = [j for j in range(len(post.blobs)) if same_hue[i][j] and j not in displaced]
         kept = [j for j in same if iou(i, j) >= stayed_iou]
         if kept:
             stayed_pre.add(i + 1)
@@ -277,14 +308,17 @@ def find_moved(
         for i in range(len(pre.blobs))
         if i + 1 not in stayed_pre
         and i + 1 not in occluded
-        and moved(regions_pre, boxes_pre, areas_pre, i)
+        and (i + 1 in shifted_pre or moved(regions_pre, boxes_pre, areas_pre, i))
     ]
     Q = [
         j + 1
         for j in range(len(post.blobs))
         if j + 1 not in stayed_post
-        and moved(regions_post, boxes_post, areas_post, j)
-        and not any(same_hue[i][j] and iou(i, j) >= stayed_iou for i in range(len(pre.blobs)))
+        and (j + 1 in shifted_post or moved(regions_post, boxes_post, areas_post, j))
+        and not any(
+            same_hue[i][j] and iou(i, j) >= stayed_iou and j + 1 not in shifted_post
+            for i in range(len(pre.blobs))
+        )
     ]
     candidates: list[tuple[int, float, float, int, int]] = []
     for i in P:
@@ -348,6 +382,7 @@ __all__ = [
     "MOTION_THRESHOLD",
     "MOVED_FRACTION",
     "SAME_HUE_DEG",
+    "SHIFTED_FRACTION",
     "STAYED_IOU",
     "Motion",
     "find_moved",
