@@ -491,6 +491,36 @@ def appearance_seeds(seeds: list[int]) -> int:
     return 0
 
 
+def print_speed(
+    times: dict[str, float],
+    kinds: tuple[tuple[str, str], ...],
+    load_before: tuple[float, float, float],
+    load_after: tuple[float, float, float],
+) -> None:
+    """The speed table: per camera and ``(key, label)`` kind, wall and CPU median and p90
+    (kinds absent from ``times`` are skipped), then the load average around the timing."""
+    width = max(16, 4 + max(len(c) for c in CAMERAS) + max(len(label) for _, label in kinds))
+    head = f"{'wall med':>10s}{'wall p90':>10s}{'cpu med':>10s}{'cpu p90':>10s}"
+    print(f"{'speed ms':{width}s}{head}")
+    for c in CAMERAS:
+        for kind, label in kinds:
+            key = f"{c}_{kind}"
+            if f"{key}_ms_median" not in times:
+                continue
+            print(
+                f"{c + ' ' + label:{width}s}{times[f'{key}_ms_median']:>10.2f}"
+                f"{times[f'{key}_ms_p90']:>10.2f}{times[f'{key}_cpu_ms_median']:>10.2f}"
+                f"{times[f'{key}_cpu_ms_p90']:>10.2f}"
+            )
+    print(
+        "load average (1/5/15 min) before timing "
+        + "/".join(f"{x:.2f}" for x in load_before)
+        + ", after "
+        + "/".join(f"{x:.2f}" for x in load_after)
+        + f" on {os.cpu_count()} CPUs"
+    )
+
+
 def appearance_main(args: argparse.Namespace) -> int:
     """``--appearance random``: accuracy by condition and speed on the test set."""
     t_start = time.perf_counter()
@@ -517,24 +547,7 @@ def appearance_main(args: argparse.Namespace) -> int:
             f"{k:24s}{t.pairs:>7d}{t.right:>7d}{100.0 * t.right / t.pairs:>8.2f}%{ref:>9d}"
             f"{100.0 * ref / t.pairs:>9.2f}%{t.silent_wrong:>14d}  {dict(t.refused) or ''}"
         )
-    print(f"{'speed ms':16s}{'wall med':>10s}{'wall p90':>10s}{'cpu med':>10s}{'cpu p90':>10s}")
-    for c in CAMERAS:
-        for mode in ("warm", "cold"):
-            key = f"{c}_{mode}"
-            if f"{key}_ms_median" not in times:
-                continue
-            print(
-                f"{c + ' ' + mode:16s}{times[f'{key}_ms_median']:>10.2f}"
-                f"{times[f'{key}_ms_p90']:>10.2f}{times[f'{key}_cpu_ms_median']:>10.2f}"
-                f"{times[f'{key}_cpu_ms_p90']:>10.2f}"
-            )
-    print(
-        "load average (1/5/15 min) before timing "
-        + "/".join(f"{x:.2f}" for x in load_before)
-        + ", after "
-        + "/".join(f"{x:.2f}" for x in load_after)
-        + f" on {os.cpu_count()} CPUs"
-    )
+    print_speed(times, (("warm", "warm"), ("cold", "cold")), load_before, load_after)
     for f in failures:
         print(f"  {f['outcome']}: {f['why']}")
     print(f"wall time {wall:.0f} s")
@@ -592,23 +605,8 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - t_start
 
     print(f"perception benchmark: {args.scenes} scenes, {args.runs} timed runs per camera")
-    print(f"{'speed ms':22s}{'wall med':>10s}{'wall p90':>10s}{'cpu med':>10s}{'cpu p90':>10s}")
-    for c in CAMERAS:
-        kinds = (("pair", "pair warm"), ("pair_cold", "pair cold"), ("scene", "scene warm"))
-        for kind, label in kinds:
-            key = f"{c}_{kind}"
-            print(
-                f"{c + ' ' + label:22s}{times[f'{key}_ms_median']:>10.2f}"
-                f"{times[f'{key}_ms_p90']:>10.2f}{times[f'{key}_cpu_ms_median']:>10.2f}"
-                f"{times[f'{key}_cpu_ms_p90']:>10.2f}"
-            )
-    print(
-        "load average (1/5/15 min) before timing "
-        + "/".join(f"{x:.2f}" for x in load_before)
-        + ", after "
-        + "/".join(f"{x:.2f}" for x in load_after)
-        + f" on {os.cpu_count()} CPUs"
-    )
+    kinds = (("pair", "pair warm"), ("pair_cold", "pair cold"), ("scene", "scene warm"))
+    print_speed(times, kinds, load_before, load_after)
     print(f"render (median, one 640x480 image): {1e3 * statistics.median(render_s):.1f} ms")
     print(f"{'':16s}{'pairs':>7s}{'right':>7s}{'accuracy':>10s}{'silent wrong':>14s}"
           f"{'straddling':>12s}{'unseen':>8s}{'extra':>7s}{'pos mm med/max':>16s}"
