@@ -24,7 +24,6 @@ made. The scene's state is stored whenever the arm ran, cancelled or not.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import os
 import socket
@@ -53,6 +52,7 @@ from services.images import encode_png
 from services.jobs import store as jobs
 from services.jobs.model import EventType, JobStatus
 from services.jobs.notify import Notifier, NullNotifier, UdpAddress, make_notifier
+from services.jobs.priority import lower_priority
 from services.jobs.recorder import VideoRecorder, h264_encoder
 from services.scenes import LiveScene, SceneRegistry, sim_state, spec_from_json
 from services.settings import Settings
@@ -110,31 +110,6 @@ class WorkerContext:
 
 
 _context: WorkerContext | None = None
-
-
-def lower_priority(niceness: int, batch: bool = True) -> None:
-    """Make every thread of this process nicer, up to ``niceness``, and ``SCHED_BATCH``.
-
-    Linux keeps a niceness per thread and ``os.nice`` changes only the
-    caller's: threads started before (BLAS pools started at import time, ...)
-    would keep competing with the API at its priority. Each thread of
-    ``/proc/self/task`` is set here; threads started later inherit it.
-    ``SCHED_BATCH`` tells the scheduler these threads are CPU-bound, so a
-    waking API thread preempts them sooner. Where the platform lacks either,
-    nothing changes.
-    """
-    try:
-        tids = [int(t) for t in os.listdir("/proc/self/task")]
-    except OSError:
-        tids = [0]
-    for tid in tids:
-        with contextlib.suppress(OSError):
-            now = os.getpriority(os.PRIO_PROCESS, tid)
-            if niceness > now:
-                os.setpriority(os.PRIO_PROCESS, tid, niceness)
-        if batch and hasattr(os, "SCHED_BATCH"):
-            with contextlib.suppress(OSError):
-                os.sched_setscheduler(tid, os.SCHED_BATCH, os.sched_param(0))
 
 
 def init_process(
@@ -564,7 +539,6 @@ __all__ = [
     "WorkerContext",
     "execution_dir",
     "init_process",
-    "lower_priority",
     "run_execution",
     "run_job",
 ]

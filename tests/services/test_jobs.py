@@ -8,6 +8,7 @@ import threading
 from collections.abc import Callable
 from datetime import timedelta
 from pathlib import Path
+from typing import Any
 
 import pytest
 from fastapi import FastAPI
@@ -392,3 +393,67 @@ def test_pushed_events_are_used_only_when_they_continue_the_stream() -> None:
     assert decode(encode("e2", [{"seq": 1}], "k"), "k") == ("e2", [{"seq": 1}])
     assert decode(encode("e2", [{"seq": 1}], "k"), "other") == ("", [])
     assert decode(b"not json") == ("", [])
+
+
+_LOWER = """
+import json, os, sys, threading
+from pathlib import Path
+from typing import Any
+from services.jobs.priority import autogroup_niceness, lower_priority
+early = threading.Event()
+t = threading.Thread(target=early.wait, daemon=True)  # started before: keeps nice 0 unless set
+t.start()
+lower_priority(10)
+def thread(tid):
+    stat = Path(f"/proc/self/task/{tid}/stat").read_text()
+    rest = stat[stat.rfind(")") + 2 :].split()
+    return [int(rest[16]), int(rest[38])]
+print(json.dumps({
+    "threads": [thread(tid) for tid in os.listdir("/proc/self/task")],
+    "autogroup": autogroup_niceness(),
+}))
+"""
+
+
+def _lowered(new_session: bool) -> dict[str, Any]:
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _LOWER],
+        capture_output=True,
+        text=True,
+        check=True,
+        start_new_session=new_session,
+        timeout=120,
+    )
+    result: dict[str, Any] = json.loads(out.stdout)
+    return result
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads Linux's /proc")
+def test_a_worker_leading_its_session_lowers_every_thread_and_its_autogroup() -> None:
+    """Niceness 10 and SCHED_BATCH on every thread, those started before included; and the
+    autogroup's niceness, without which the threads' niceness counts only inside the
+    worker's own session (not against the API's)."""
+    import os
+
+    from services.jobs.priority import autogroup_niceness
+
+    got = _lowered(new_session=True)
+    assert len(got["threads"]) >= 2  # the test's own and any the imports started
+    assert got["threads"] == [[10, os.SCHED_BATCH]] * len(got["threads"])
+    if autogroup_niceness() is not None:  # autogroups on
+        assert got["autogroup"] == 10
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads Linux's /proc")
+def test_a_worker_in_someone_elses_session_leaves_the_shared_autogroup_alone() -> None:
+    """An embedded pool process (or a worker started from a shell) shares its autogroup
+    with the process that started it: making the group nicer would slow that one too."""
+    from services.jobs.priority import autogroup_niceness
+
+    before = autogroup_niceness()
+    got = _lowered(new_session=False)
+    assert got["autogroup"] == before == autogroup_niceness()
