@@ -24,20 +24,27 @@ Executions as jobs (``--jobs``, issue #9): ``vsl-sp serve`` with RQ on Redis
 execution is the three-step "pull in order" plan on its own 3-cube scene.
 
 * ``/health`` and plan (``POST /tasks/{id}/plans`` from a scene) p50/p99, idle
-  and while two executions run (two workers);
+  (``--idle-plans`` plans) and while two executions run (two workers; ``--busy-rounds``
+  rounds of two executions started together, measured while both run). Each plan
+  request also reports the server's CPU time during it (its planner child
+  included) and the time its threads spent runnable but waiting for a CPU
+  (``/proc/<pid>/task/*/schedstat``): a slower plan with the same CPU time and a
+  longer wait is contention, not extra work;
 * executions per minute with 1 and with 2 workers (``--executions`` submitted
   at once, until the last has finished), and their ratio;
 * event latency: from the worker storing an event (its ``at``, the moment a
   step finished for ``step_finished``) to an SSE client reading it (same clock);
 * video overhead: the executor's wall time (``wall_s`` of the report) with and
-  without recording, alternating, one worker.
+  without recording, alternating (``--video-pairs`` pairs), one worker: the ratio of
+  the medians (and of the means).
 
 Every phase also reports the load average at its end (figures measured under load are
 upper bounds). ``--embedded`` measures the same with no broker: the embedded worker pool
 of ``vsl-sp serve`` (``VSL_SP_LOCAL_WORKERS`` 1 or 2, the server restarted to change it,
 each pool process started by one unmeasured execution first).
 
-Usage: ``python bench/service.py --jobs [--embedded] [--executions 3] [--json PATH]``.
+Usage: ``python bench/service.py --jobs [--embedded] [--executions 3] [--idle-plans 20]
+[--busy-rounds 3] [--video-pairs 4] [--redis-url URL] [--json PATH]``.
 ``memory`` reports the server's RSS per live scene (``--scenes`` scenes each
 built, observed and moved by the tutor, after a warm-up scene) and its RSS
 every ``--mark-every`` (200) of ``--mixed`` seeded mixed requests (new scenes
@@ -313,6 +320,58 @@ def _timed(c: httpx.Client, method: str, path: str, **kw: Any) -> float:
     return (time.perf_counter() - t) * 1000
 
 
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def _cpu_ms(pid: int) -> float:
+    """CPU time of process ``pid``, its reaped children (the planner) included, ms (Linux)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return float("nan")
+    fields = stat[stat.rfind(")") + 2 :].split()
+    return 1000 * sum(int(x) for x in fields[11:15]) / _TICK  # utime stime cutime cstime
+
+
+def _queue_wait_ms(pid: int) -> float:
+    """Time the threads of ``pid`` spent runnable but waiting for a CPU, summed, ms (Linux)."""
+    total = 0
+    try:
+        tids = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return float("nan")
+    for tid in tids:
+        try:
+            total += int(Path(f"/proc/{pid}/task/{tid}/schedstat").read_text().split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+    return total / 1e6
+
+
+class _Plans:
+    """Plan requests, each with the server's CPU time and run-queue wait during it."""
+
+    def __init__(self, j: _Jobs, path: str, body: dict[str, Any]) -> None:
+        self.j, self.path, self.body = j, path, body
+        self.wall: list[float] = []
+        self.cpu: list[float] = []
+        self.wait: list[float] = []
+
+    def one(self) -> None:
+        pid = self.j.serve.pid
+        cpu, wait = _cpu_ms(pid), _queue_wait_ms(pid)
+        self.wall.append(_timed(self.j.c, "POST", self.path, json=self.body))
+        self.cpu.append(_cpu_ms(pid) - cpu)
+        self.wait.append(_queue_wait_ms(pid) - wait)
+
+    def stats(self) -> dict[str, float]:
+        return {
+            **_stats(self.wall),
+            "server_cpu_p50_ms": _pct(self.cpu, 0.5),
+            "server_queue_wait_p50_ms": _pct(self.wait, 0.5),
+        }
+
+
 def _throughput(j: _Jobs, n: int, lat: dict[str, list[float]]) -> dict[str, Any]:
     t0 = time.perf_counter()
     ids = [j.start() for _ in range(n)]
@@ -344,28 +403,35 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
             plan_path = f"/tasks/{j.task}/plans"
             _timed(j.c, "POST", plan_path, json=plan_body)  # warm-up
             idle_h = [_timed(j.c, "GET", "/health") for _ in range(200)]
-            idle_p = [_timed(j.c, "POST", plan_path, json=plan_body) for _ in range(8)]
-            out["idle"] = {"health": _stats(idle_h), "plan": _stats(idle_p), "load": _load()}
+            idle_p = _Plans(j, plan_path, plan_body)
+            for _ in range(args.idle_plans):
+                idle_p.one()
+            out["idle"] = {"health": _stats(idle_h), "plan": idle_p.stats(), "load": _load()}
 
             j.set_workers(2)
-            ids = [j.start(), j.start()]
-            threads = [j.follow(i, lat) for i in ids]
             busy_h: list[float] = []
-            busy_p: list[float] = []
-            while any(j.c.get(f"/executions/{i}").json()["status"] != "succeeded" for i in ids):
-                running = [j.c.get(f"/executions/{i}").json()["status"] for i in ids]
-                if running.count("running") < 2:
-                    if any(s in ("failed", "cancelled") for s in running):
-                        break
-                    time.sleep(0.05)
-                    continue
-                busy_h += [_timed(j.c, "GET", "/health") for _ in range(10)]
-                busy_p.append(_timed(j.c, "POST", plan_path, json=plan_body))
-            for th in threads:
-                th.join(30)
+            busy_p = _Plans(j, plan_path, plan_body)
+            for _ in range(args.busy_rounds):  # two executions at once, measured while both run
+                ids = [j.start(), j.start()]
+                threads = [j.follow(i, lat) for i in ids]
+                while True:
+                    states = [j.c.get(f"/executions/{i}").json()["status"] for i in ids]
+                    if any(s not in ("queued", "running") for s in states):
+                        break  # one has ended: no longer two running
+                    if states.count("running") < 2:
+                        time.sleep(0.05)
+                        continue
+                    busy_h += [_timed(j.c, "GET", "/health") for _ in range(10)]
+                    busy_p.one()
+                for i in ids:
+                    if j.wait(i)["status"] != "succeeded":
+                        raise SystemExit(f"execution {i} did not succeed")
+                for th in threads:
+                    th.join(30)
             out["two_running"] = {
                 "health": _stats(busy_h),
-                "plan": _stats(busy_p),
+                "plan": busy_p.stats(),
+                "rounds": args.busy_rounds,
                 "load": _load(),
             }
 
@@ -388,12 +454,14 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
                 walls[on].append(float(report["wall_s"]))
                 if on and report.get("video"):
                     frames.append(report["video"]["frames"] / max(report["motion_s"], 1e-9))
-            mean_on = statistics.mean(walls[True])
-            mean_off = statistics.mean(walls[False])
+            med_on = statistics.median(walls[True])
+            med_off = statistics.median(walls[False])
             out["video"] = {
                 "wall_s_on": walls[True],
                 "wall_s_off": walls[False],
-                "overhead": mean_on / mean_off - 1.0,
+                "overhead": med_on / med_off - 1.0,
+                "overhead_of_means": statistics.mean(walls[True]) / statistics.mean(walls[False])
+                - 1.0,
                 "frames_per_motion_s": frames,
                 "load": _load(),
             }
@@ -410,11 +478,13 @@ def _print_jobs(r: dict[str, Any]) -> None:
         h, p = r[phase]["health"], r[phase]["plan"]
         print(
             f"{phase:12s} /health p50={h['p50_ms']:6.1f} p99={h['p99_ms']:6.1f} ms (n={h['n']})  "
-            f"plan p50={p['p50_ms']:7.1f} p99={p['p99_ms']:7.1f} ms (n={p['n']})  "
-            f"load {r[phase]['load']}"
+            f"plan p50={p['p50_ms']:7.1f} p99={p['p99_ms']:7.1f} ms (n={p['n']}; server CPU "
+            f"p50 {p['server_cpu_p50_ms']:.0f} ms, its threads waiting for a CPU p50 "
+            f"{p['server_queue_wait_p50_ms']:.0f} ms)  load {r[phase]['load']}"
         )
     ratio = r["two_running"]["plan"]["p50_ms"] / r["idle"]["plan"]["p50_ms"]
-    print(f"plan p50 while two executions run / idle: {ratio:.2f}")
+    cpu = r["two_running"]["plan"]["server_cpu_p50_ms"] / r["idle"]["plan"]["server_cpu_p50_ms"]
+    print(f"plan p50 while two executions run / idle: {ratio:.2f} (server CPU per plan: {cpu:.2f})")
     t = r["throughput"]
     for k in ("one_worker", "two_workers"):
         x = t[k]
@@ -423,17 +493,26 @@ def _print_jobs(r: dict[str, Any]) -> None:
             f"{x['wall_s']:.1f} s: {x['per_minute']:.2f}/min  load {x['load']}"
         )
     print(f"2 workers / 1 worker: {t['ratio']:.2f}")
-    e = r["event_latency"].get("step_finished", {"p50_ms": float("nan"), "p99_ms": float("nan")})
+    nan = {"n": 0, "p50_ms": float("nan"), "p99_ms": float("nan")}
+    e = r["event_latency"].get("step_finished", nan)
     a = r["event_latency_all"]
     print(
-        f"event latency step_finished p50={e['p50_ms']:.1f} p99={e['p99_ms']:.1f} ms; "
-        f"all events p50={a['p50_ms']:.1f} p99={a['p99_ms']:.1f} ms (n={a['n']})"
+        f"event latency step_finished p50={e['p50_ms']:.1f} p99={e['p99_ms']:.1f} ms "
+        f"(n={e['n']}); all events p50={a['p50_ms']:.1f} p99={a['p99_ms']:.1f} ms (n={a['n']})"
+    )
+    print(
+        "  p99 by event: "
+        + ", ".join(
+            f"{k} {v['p99_ms']:.0f} (n={v['n']})" for k, v in sorted(r["event_latency"].items())
+        )
     )
     v = r["video"]
     print(
-        f"video overhead on wall time: {100 * v['overhead']:+.1f}% "
-        f"(on {v['wall_s_on']}, off {v['wall_s_off']}); frames per robot second "
-        f"{[round(f, 1) for f in v['frames_per_motion_s']]}  load {v['load']}"
+        f"video overhead on wall time (medians of {len(v['wall_s_on'])} + "
+        f"{len(v['wall_s_off'])} runs): {100 * v['overhead']:+.1f}% (of the means "
+        f"{100 * v['overhead_of_means']:+.1f}%; on {v['wall_s_on']}, off {v['wall_s_off']}); "
+        f"frames per robot second {[round(f, 1) for f in v['frames_per_motion_s']]}  "
+        f"load {v['load']}"
     )
 
 
@@ -682,7 +761,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, help="write the results here")
     ap.add_argument("--jobs", action="store_true", help="benchmark executions as jobs instead")
     ap.add_argument("--executions", type=int, default=3, help="--jobs: executions per level")
-    ap.add_argument("--video-pairs", type=int, default=2, help="--jobs: runs with/without video")
+    ap.add_argument("--video-pairs", type=int, default=4, help="--jobs: runs with/without video")
+    ap.add_argument("--idle-plans", type=int, default=20, help="--jobs: plan requests, idle")
+    ap.add_argument(
+        "--busy-rounds", type=int, default=3, help="--jobs: rounds of two executions at once"
+    )
     ap.add_argument("--redis-url", default="redis://127.0.0.1:6379/1", help="--jobs: the broker")
     ap.add_argument(
         "--embedded",

@@ -107,8 +107,9 @@ class Settings(BaseSettings):
         Longest ``?wait=`` / ``Prefer: wait=`` a request may ask for, seconds.
     worker_niceness
         Niceness every thread of a worker process gives itself (0 to 19; 0:
-        leave the priority alone, else also ``SCHED_BATCH``): executions are
-        batch work, so on a shared machine the API's requests go first.
+        leave the priority alone, else also ``SCHED_BATCH``), and its autogroup
+        when it leads its session (:mod:`services.jobs.priority`): executions
+        are batch work, so on a shared machine the API's requests go first.
     allowed_hosts
         ``Host`` names served (JSON list or comma-separated; ``*`` any,
         ``*.example.com`` subdomains); others get 400 ``invalid_host``

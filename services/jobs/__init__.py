@@ -18,6 +18,8 @@ Modules
     Jobs and events in the database (compare-and-set status changes).
 ``queue``
     :class:`RqQueue`, :class:`LocalQueue`, :class:`Reaper` (lost workers' jobs).
+``priority``
+    :func:`lower_priority`: worker threads and autogroup below the API.
 ``runner``
     One job in a worker process: hooks into the executor, lease, the end.
 ``recorder``

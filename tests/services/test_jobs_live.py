@@ -8,6 +8,7 @@ once, at the service's startup); each test builds its own scene. The task is
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import os
@@ -112,6 +113,10 @@ def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Live]:
         "VSL_SP_JOB_HEARTBEAT_S": str(HEARTBEAT_S),
         "VSL_SP_TEACH_DEMOS_PER_SKILL": "12",  # the primitives of test_e2e's teach()
         "VSL_SP_TEACH_SEED": "1",
+        # A worker at niceness 10 yields to every other session's CPU-bound work, and
+        # the machines running these tests are shared: the module's worker runs at the
+        # API's priority (the priority test starts one at the default niceness).
+        "VSL_SP_WORKER_NICENESS": "0",
     }
     serve, url = _serve(env, tmp, "serve.log")
     procs: list[Any] = [serve]
@@ -154,6 +159,34 @@ def _events(
                     return out
                 event = {}
     return out
+
+
+def _threads(pid: int) -> list[tuple[str, int, int]]:
+    """``(name, niceness, scheduling policy)`` of every thread of process ``pid`` (Linux)."""
+    out = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with contextlib.suppress(FileNotFoundError):  # a thread that just ended
+            stat = Path(f"/proc/{pid}/task/{tid}/stat").read_text()
+            name, fields = stat[stat.find("(") + 1 : stat.rfind(")")], stat[stat.rfind(")") + 2 :]
+            rest = fields.split()
+            out.append((name, int(rest[16]), int(rest[38])))  # stat fields 19 and 41
+    return out
+
+
+def _autogroup_nice(pid: int) -> int | None:
+    """The niceness of process ``pid``'s autogroup (None: autogroups off here)."""
+    from services.jobs.priority import autogroup_niceness
+
+    return autogroup_niceness(Path(f"/proc/{pid}/autogroup"))
+
+
+def _children(pid: int) -> list[int]:
+    """Process ids of ``pid``'s children (Linux)."""
+    kids: list[int] = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with contextlib.suppress(FileNotFoundError):
+            kids += [int(k) for k in Path(f"/proc/{pid}/task/{tid}/children").read_text().split()]
+    return kids
 
 
 def _wait_status(c: httpx.Client, execution_id: str, timeout_s: float) -> dict[str, Any]:
@@ -280,6 +313,35 @@ def test_cancel_stops_the_arm_and_stores_the_state(live: Live) -> None:
         assert plan2["actions"][0]["objects"] != ["b_orange"]
 
 
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads Linux's /proc")
+def test_every_thread_of_a_running_worker_is_batch_work_and_so_is_its_autogroup(
+    live: Live,
+) -> None:
+    """While a worker at the default niceness (10) runs an execution (simulator, video
+    recorder, renderers, lease, Redis), every thread of it is that nice or nicer under
+    ``SCHED_BATCH``; and, as it leads its session (``spawn`` starts it in one of its
+    own), its autogroup is as nice, so that its threads' niceness counts against the
+    API's session at all. The module's worker is replaced by such a worker meanwhile."""
+    stop(live.worker)
+    env = {**live.env, "VSL_SP_WORKER_NICENESS": "10"}
+    niced = _spawn(["worker", "--log-level", "info"], env, live.tmp, "niced-worker.log")
+    try:
+        with live.client() as c:
+            plan, scene = live.plan(c)
+            eid = c.post(f"/plans/{plan}/executions", json={"scene_id": scene}).json()["id"]
+            _events(c, eid, stop_at="sub_action")  # the arm moves: every thread is up
+            threads = _threads(niced.pid)
+            group = _autogroup_nice(niced.pid)
+            assert c.post(f"/executions/{eid}/cancel").status_code == 202
+            assert _wait_status(c, eid, 100)["status"] == "cancelled"
+    finally:
+        stop(niced)
+        live.worker = live.start_worker()
+    assert len(threads) >= 3, threads  # main, lease, recorder at least
+    assert [t for t in threads if t[1] < 10 or t[2] != os.SCHED_BATCH] == [], threads
+    if group is not None:  # autogroups on (most Linux machines outside CPU cgroups)
+        assert group >= 10, group
+
 def test_kill_9_of_the_worker_fails_the_job_within_the_lease(live: Live) -> None:
     with live.client() as c:
         plan, scene = live.plan(c)
@@ -325,6 +387,7 @@ def test_embedded_worker_with_no_broker(live: Live) -> None:
     """``vsl-sp serve`` with no broker runs the job in a worker process of its own."""
     env = {k: v for k, v in live.env.items() if k != "VSL_SP_BROKER_URL"}
     env["VSL_SP_BROKER_URL"] = ""
+    env["VSL_SP_WORKER_NICENESS"] = "10"  # the default (the pool shares the API's autogroup)
     serve, url = _serve(env, live.tmp, "e.log", "--no-teach")
     try:
         assert wait_for_health(serve, url, timeout_s=120), (live.tmp / "e.log").read_text()
@@ -335,5 +398,17 @@ def test_embedded_worker_with_no_broker(live: Live) -> None:
             assert r.status_code == 201, r.text
             assert r.json()["status"] == "succeeded"
             assert r.json()["started_at"] is not None
+            if Path("/proc/self/task").is_dir():  # Linux: the pool's priority
+                pool = [
+                    k
+                    for k in _children(serve.pid)
+                    if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()
+                ]
+                assert pool
+                for k in pool:
+                    assert [t for t in _threads(k) if t[1] < 10 or t[2] != os.SCHED_BATCH] == []
+                # A pool process does not lead its session: it shares the API's
+                # autogroup, which it must leave alone (else the API is made nicer too).
+                assert _autogroup_nice(serve.pid) in (None, 0)
     finally:
         stop(serve)
