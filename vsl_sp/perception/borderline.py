@@ -46,14 +46,20 @@ MIN_COVERAGE = 0.5
 def dark_mask(frame: Frame, *, dark_fraction: float = DARK_FRACTION) -> NDArray[np.uint8]:
     """Pixels darker than ``dark_fraction`` of the table brightness.
 
+    Computed once per frame and threshold (:meth:`Frame.memo`): detection, the
+    borderline cache and the pre/post comparison all ask for it.
+
     Returns
     -------
     numpy.ndarray
-        Mask at analysis resolution, shape (h, w), uint8 in {0, 1}.
+        Mask at analysis resolution, shape (h, w), uint8 in {0, 1}, read-only.
     """
+    return frame.memo(("dark_mask", float(dark_fraction)), lambda f: _dark_mask(f, dark_fraction))
+
+
+def _dark_mask(frame: Frame, dark_fraction: float) -> NDArray[np.uint8]:
     thr = max(8.0, dark_fraction * frame.background_value)
-    value = frame.hsv[:, :, 2]
-    _, mask = cv2.threshold(value, thr, 1, cv2.THRESH_BINARY_INV)
+    _, mask = cv2.threshold(frame.value, thr, 1, cv2.THRESH_BINARY_INV)
     return np.asarray(mask, dtype=np.uint8)
 
 

@@ -6,8 +6,10 @@ Every stage (borderline, objects, subtraction) works on the same
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any, TypeVar
 
 import cv2
 import numpy as np
@@ -15,6 +17,8 @@ from numpy.typing import NDArray
 
 from vsl_sp.perception.colors import histogram_median_hue, hue_within
 from vsl_sp.perception.image import Image, validate_image
+
+_T = TypeVar("_T")
 
 ANALYSIS_SIDE_PX = 240
 """Target length of the analysis image's short side, pixels (VGA is halved)."""
@@ -60,6 +64,28 @@ class Frame:
     background_value: float
     background_saturation: float = 0.0
     background_hue_deg: float = 0.0
+    _memo: dict[Hashable, Any] = field(default_factory=dict, init=False, repr=False)
+
+    def memo(self, key: Hashable, compute: Callable[[Frame], _T]) -> _T:
+        """``compute(self)``, computed once per frame and key and kept with the frame
+        (masks several stages and cached lines ask for again). The result is
+        shared: callers must not modify it (arrays are returned read-only)."""
+        try:
+            out: _T = self._memo[key]
+            return out
+        except KeyError:
+            pass
+        out = compute(self)
+        if isinstance(out, np.ndarray):
+            out.flags.writeable = False
+        self._memo[key] = out
+        return out
+
+    @property
+    def value(self) -> NDArray[np.uint8]:
+        """The HSV value channel (``hsv[:, :, 2]``, the largest of R, G, B) as a
+        C-contiguous plane, shape (h, w), read-only; copied once per frame."""
+        return self.memo("value", lambda f: np.ascontiguousarray(f.hsv[:, :, 2]))
 
     @property
     def size(self) -> tuple[int, int]:

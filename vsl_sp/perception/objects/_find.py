@@ -262,16 +262,14 @@ def find_objects_frame(
             names,
             medians,
             kept,
-            [mean_value(r, frame.hsv[:, :, 2]) / bg for r in regions],
+            [mean_value(r, frame.value) / bg for r in regions],
             [k[3].features[_VALUE_FEATURE] for k in kept],
         )
-    merged_regions, merged_hists, merged_names = merge_fragments(
-        regions, hists, names, frame.hsv[:, :, 2]
-    )
+    merged_regions, merged_hists, merged_names = merge_fragments(regions, hists, names, frame.value)
     if len(merged_regions) != len(regions):
         regions, hists, names = merged_regions, merged_hists, merged_names
         medians = [histogram_median_hue(naming_hist(r, hue, reliable)) for r in regions]
-    val_ch = frame.hsv[:, :, 2]
+    val_ch = frame.value
     found: list[Kept] = []
     for (sub, (x, y)), hue_hist, name, median_hue in zip(
         regions, hists, names, medians, strict=True

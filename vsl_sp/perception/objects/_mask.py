@@ -74,8 +74,7 @@ def reliable_hue_mask(frame: Frame, window: Window | None = None) -> NDArray[np.
     """Pixels whose hue is trustworthy: no channel clipped (:data:`CLIP_VALUE`) at the
     pixel or next to it (analysis resolution, bool; only within ``window`` if
     given, True elsewhere)."""
-    hsv = frame.hsv if window is None else frame.hsv[window]
-    rgb_max = np.ascontiguousarray(hsv[:, :, 2])  # HSV value is max(R, G, B)
+    rgb_max = frame.value if window is None else frame.value[window]  # max(R, G, B)
     _, clipped = cv2.threshold(rgb_max, CLIP_VALUE - 1, 1, cv2.THRESH_BINARY)
     rel = np.asarray(cv2.dilate(clipped, _KERNEL3) == 0)
     if window is None:
