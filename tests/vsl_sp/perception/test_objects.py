@@ -65,3 +65,25 @@ def test_a_clipped_face_is_measured_against_the_other_cubes_unclipped_pixels() -
         [_class("orange")],
         [_class("yellow")],
     ]
+
+
+def test_blob_features_are_bit_for_bit_the_numpy_definition() -> None:
+    from vsl_sp.perception.frame import make_frame
+    from vsl_sp.perception.objects import HUE_BINS, blob_features
+
+    rng = np.random.default_rng(12)
+    for _ in range(40):
+        h, w = (int(c) for c in rng.integers(32, 700, size=2))
+        frame = make_frame(rng.integers(0, 256, size=(h, w, 3), dtype=np.uint8))
+        hist = rng.integers(0, 50, size=256) * (rng.random(256) < rng.random())
+        sat, val = float(rng.uniform(0, 255)), float(rng.uniform(0, 255))
+        area = float(rng.integers(1, 10**6))
+        bins = np.asarray(hist, dtype=np.float64).reshape(HUE_BINS, -1).sum(axis=1)
+        bins /= max(1.0, float(bins.sum()))
+        want = (
+            *(float(x) for x in bins),
+            sat / 255.0,
+            val / max(1.0, frame.background_value),
+            float(np.sqrt(area) / np.hypot(w, h)),
+        )
+        assert blob_features(hist, sat, val, area, frame) == want

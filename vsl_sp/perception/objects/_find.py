@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -106,13 +108,19 @@ def blob_features(
     """
     bins = np.asarray(hue_hist[:256], dtype=np.float64).reshape(HUE_BINS, -1).sum(axis=1)
     bins /= max(1.0, float(bins.sum()))
-    w, h = frame.size
+    # plain floats (tolist, math.sqrt): the same values as numpy's, fewer calls
     return (
-        *(float(x) for x in bins),
+        *bins.tolist(),
         mean_sat / 255.0,
         mean_val / max(1.0, frame.background_value),
-        float(np.sqrt(area_px) / np.hypot(w, h)),
+        math.sqrt(area_px) / _diagonal(frame.image.shape[1], frame.image.shape[0]),
     )
+
+
+@lru_cache(maxsize=8)
+def _diagonal(width: int, height: int) -> float:
+    """The image diagonal, pixels (``numpy.hypot``, once per image size)."""
+    return float(np.hypot(width, height))
 
 
 def _blob(
@@ -133,7 +141,10 @@ def _blob(
     tmom = cv2.moments(top.view(np.uint8), binaryImage=True)
     if tmom["m00"] <= 0:  # pragma: no cover - top_face keeps the brightest pixels
         tmom = cv2.moments(sub8, binaryImage=True)
-    u, v = frame.to_full(np.array([tmom["m10"] / tmom["m00"] + x, tmom["m01"] / tmom["m00"] + y]))
+    # Frame.to_full in plain floats (the same operations, no arrays)
+    half = (s - 1) / 2.0
+    u = (tmom["m10"] / tmom["m00"] + x) * s + half
+    v = (tmom["m01"] / tmom["m00"] + y) * s + half
     area_full = float(hue_hist.sum()) * s * s
     _, mean_s, mean_v, _ = cv2.mean(frame.hsv[y : y + bh, x : x + bw], mask=sub8)
     blob = Blob(
