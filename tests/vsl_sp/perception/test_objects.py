@@ -87,3 +87,44 @@ def test_blob_features_are_bit_for_bit_the_numpy_definition() -> None:
             float(np.sqrt(area) / np.hypot(w, h)),
         )
         assert blob_features(hist, sat, val, area, frame) == want
+
+
+def test_naming_hist_and_split_by_hue_given_what_the_caller_knows_equal_their_own_count() -> None:
+    from vsl_sp.perception.objects import naming_hist, split_by_hue
+
+    rng = np.random.default_rng(5)
+    lut = DEFAULT_PALETTE.hue_lut()
+    n_classes = len(DEFAULT_PALETTE.names) + 1
+    for _ in range(300):
+        h, w = (int(c) for c in rng.integers(4, 40, size=2))
+        hue = rng.integers(0, 256, size=(h + 6, w + 6), dtype=np.uint8)
+        reliable = rng.random((h + 6, w + 6)) < rng.uniform(0.0, 0.15)
+        sub = rng.random((h, w)) < rng.uniform(0.2, 1.0)
+        origin = (int(rng.integers(0, 6)), int(rng.integers(0, 6)))
+        x, y = origin
+        hist = np.bincount(hue[y : y + h, x : x + w][sub], minlength=256)
+        assert np.array_equal(
+            naming_hist((sub, origin), hue, reliable, hist),
+            naming_hist((sub, origin), hue, reliable),
+        )
+        area = int(np.count_nonzero(sub))
+        mine = split_by_hue(sub, origin, hue, reliable, lut, n_classes, 4.0, area)
+        own = split_by_hue(sub, origin, hue, reliable, lut, n_classes, 4.0)
+        assert len(mine) == len(own)
+        for (pa, ha), (pb, hb) in zip(mine, own, strict=True):
+            assert np.array_equal(pa, pb) and np.array_equal(ha, hb)
+
+
+def test_naming_hist_given_the_histogram_decides_on_the_exact_pixel_count() -> None:
+    from vsl_sp.perception.objects import naming_hist
+
+    # 400 pixels need exactly 12 unclipped ones (3 %) to be named by them
+    sub = np.ones((20, 20), dtype=bool)
+    hue = np.full((20, 20), 40, dtype=np.uint8)
+    reliable = np.zeros((20, 20), dtype=bool)
+    reliable[0, :12] = True
+    hue[0, :12] = 200
+    hist = np.bincount(hue[sub], minlength=256)
+    named = naming_hist((sub, (0, 0)), hue, reliable, hist)
+    assert named[200] == 12 and named.sum() == 12
+    assert np.array_equal(named, naming_hist((sub, (0, 0)), hue, reliable))

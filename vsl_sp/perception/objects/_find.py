@@ -259,10 +259,12 @@ def find_objects_frame(
             continue
         sub = lab[ly : ly + bh, lx : lx + bw] == i
         x, y = lx + ox, ly + oy
-        for piece, hist in split_by_hue(sub, (x, y), hue, reliable, lut, n_classes, min_small):
+        for piece, hist in split_by_hue(
+            sub, (x, y), hue, reliable, lut, n_classes, min_small, area
+        ):
             regions.append((piece, (x, y)))
             hists.append(hist)
-    names_h = [naming_hist(r, hue, reliable) for r in regions]
+    names_h = [naming_hist(r, hue, reliable, h) for r, h in zip(regions, hists, strict=True)]
     medians = [histogram_median_hue(h) for h in names_h]
     names = [palette.name_for_hue(m) for m in medians]
     if kept:
@@ -294,7 +296,7 @@ def find_objects_frame(
         hbox = hue[y : y + bh, x : x + bw]
         for part, part_top in parts:
             phist = np.bincount(hbox[part], minlength=256)
-            pmed = histogram_median_hue(naming_hist((part, (x, y)), hue, reliable))
+            pmed = histogram_median_hue(naming_hist((part, (x, y)), hue, reliable, phist))
             found.append(
                 _blob(part, part_top, (x, y), phist, palette.name_for_hue(pmed), pmed, frame)
             )
