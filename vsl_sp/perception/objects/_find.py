@@ -259,12 +259,10 @@ def find_objects_frame(
             continue
         sub = lab[ly : ly + bh, lx : lx + bw] == i
         x, y = lx + ox, ly + oy
-        for piece, hist in split_by_hue(
-            sub, (x, y), hue, reliable, lut, n_classes, min_small, area
-        ):
+        for piece, hist in split_by_hue(sub, (x, y), hue, reliable, lut, n_classes, min_small):
             regions.append((piece, (x, y)))
             hists.append(hist)
-    names_h = [naming_hist(r, hue, reliable, h) for r, h in zip(regions, hists, strict=True)]
+    names_h = [naming_hist(r, hue, reliable) for r in regions]
     medians = [histogram_median_hue(h) for h in names_h]
     names = [palette.name_for_hue(m) for m in medians]
     if kept:
@@ -296,7 +294,7 @@ def find_objects_frame(
         hbox = hue[y : y + bh, x : x + bw]
         for part, part_top in parts:
             phist = np.bincount(hbox[part], minlength=256)
-            pmed = histogram_median_hue(naming_hist((part, (x, y)), hue, reliable, phist))
+            pmed = histogram_median_hue(naming_hist((part, (x, y)), hue, reliable))
             found.append(
                 _blob(part, part_top, (x, y), phist, palette.name_for_hue(pmed), pmed, frame)
             )

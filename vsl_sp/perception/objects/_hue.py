@@ -119,23 +119,18 @@ def hue_class_groups(
 
 
 def naming_hist(
-    region: Region,
-    hue: NDArray[np.uint8],
-    reliable: NDArray[np.bool_],
-    hist: NDArray[np.int64] | None = None,
+    region: Region, hue: NDArray[np.uint8], reliable: NDArray[np.bool_]
 ) -> NDArray[np.int64]:
     """Hue histogram (256 codes) that names a region: of its reliable pixels
     (:func:`reliable_hue_mask`) when there are enough of them
-    (:data:`MIN_RELIABLE_FRACTION`), else of all of them (``hist``, the region's
-    histogram over all its pixels, when the caller has it already)."""
+    (:data:`MIN_RELIABLE_FRACTION`), else of all of them."""
     sub, (x, y) = region
     bh, bw = sub.shape
     hbox = hue[y : y + bh, x : x + bw]
     rel = sub & reliable[y : y + bh, x : x + bw]
-    n = int(np.count_nonzero(sub)) if hist is None else int(hist.sum())
-    if _enough_reliable(int(np.count_nonzero(rel)), n):
+    if _enough_reliable(int(np.count_nonzero(rel)), int(np.count_nonzero(sub))):
         return np.bincount(hbox[rel], minlength=256)
-    return np.bincount(hbox[sub], minlength=256) if hist is None else hist
+    return np.bincount(hbox[sub], minlength=256)
 
 
 def _enough_reliable(n_reliable: int, n: int) -> bool:
@@ -151,7 +146,6 @@ def split_by_hue(
     lut: NDArray[np.uint8],
     n_classes: int,
     min_small: float,
-    area: int | None = None,
 ) -> list[tuple[NDArray[np.bool_], NDArray[np.int64]]]:
     """One connected region split into one piece per hue mode (touching cubes of
     different colours), each with its hue histogram.
@@ -167,9 +161,6 @@ def split_by_hue(
         (palette colours plus one).
     min_small
         Smallest piece kept, analysis pixels.
-    area
-        The region's pixel count, if the caller knows it (connected-component
-        statistics); counted otherwise.
 
     Returns
     -------
@@ -179,8 +170,7 @@ def split_by_hue(
     """
     x, y = origin
     bh, bw = sub.shape
-    if area is None:
-        area = int(np.count_nonzero(sub))
+    area = int(np.count_nonzero(sub))
     hbox = hue[y : y + bh, x : x + bw]
     hist = np.bincount(hbox[sub], minlength=256)
     counts = np.bincount(lut, weights=hist, minlength=n_classes)
