@@ -186,3 +186,103 @@ def test_a_cube_at_the_reachable_areas_y_edge_can_be_slid_inward() -> None:
     for y, inward in ((a.y_min, 1.0), (a.y_max, -1.0)):
         opts = ref.options("slide", "r", {"r": (0.05, y)}, line)
         assert any(o.approach[1] * inward > 0.9 for o in opts), (y, [o.approach for o in opts])
+
+
+# Initial ground truth of the bench scenes the refinement refused (bench/execution.py
+# --scenarios, seed 0): set, trial, line offset and tilt, cube centres, plan steps.
+REFUSED_SCENES = [
+    (
+        "crowded",
+        0,
+        0.023384,
+        1.142761,
+        {
+            "red": (0.3099, -0.2672),
+            "green": (0.2995, -0.0942),
+            "blue": (0.2509, -0.3590),
+            "yellow": (0.0951, -0.0273),
+            "orange": (0.2295, -0.2649),
+            "purple": (0.0768, -0.2361),
+        },
+        [("pull", "red", None), ("pull", "orange", None), ("pull", "green", None)]
+        + [("pull", "blue", None)],
+    ),
+    (
+        "crowded",
+        1,
+        -0.029757,
+        -7.833892,
+        {
+            "red": (0.2150, -0.2476),
+            "green": (0.2282, -0.0444),
+            "blue": (0.2740, -0.3399),
+            "yellow": (-0.0159, -0.0272),
+            "orange": (0.1533, -0.3570),
+            "purple": (0.2999, -0.2076),
+        },
+        [("pull", "red", None), ("pull", "purple", None), ("pull", "orange", None)]
+        + [("pull", "green", None), ("pull", "blue", None)],
+    ),
+    (
+        "order4",
+        16,
+        0.004462,
+        -6.063087,
+        {
+            "red": (0.2694, -0.0976),
+            "green": (0.1193, -0.0318),
+            "blue": (0.1968, -0.2700),
+            "yellow": (0.0695, -0.2895),
+        },
+        [("pull", "red", 0), ("push", "green", 1), ("pull", "blue", 2), ("push", "yellow", 3)],
+    ),
+    (
+        "order4",
+        26,
+        -0.007449,
+        5.709457,
+        {
+            "red": (0.2832, -0.1589),
+            "green": (0.0824, -0.0887),
+            "blue": (0.3183, -0.3229),
+            "yellow": (0.0275, -0.2996),
+        },
+        [("pull", "red", 0), ("push", "green", 1), ("pull", "blue", 2), ("push", "yellow", 3)],
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("name", "trial", "offset", "tilt", "cubes", "steps"),
+    REFUSED_SCENES,
+    ids=[f"{s[0]}-{s[1]}" for s in REFUSED_SCENES],
+)
+def test_bench_scenes_once_refused_are_scheduled_clear(
+    name: str,
+    trial: int,
+    offset: float,
+    tilt: float,
+    cubes: dict[str, tuple[float, float]],
+    steps: list[tuple[str, str, int | None]],
+) -> None:
+    """crowded 0 needs a clear step's destination moved out of a later step's corridor
+    by sliding the cube in the way of another destination (orange's straight pull past
+    purple, not its diagonal into blue's corridor); the others a deeper schedule search.
+    Every motion of the schedule must be clear, in the demonstrated order."""
+    from vsl_sp.execution.refine import StepKey, eligible
+
+    spec = SceneSpec(
+        (ObjectSpec("red", Zone.FAR),), borderline_offset=offset, borderline_tilt_deg=tilt
+    )
+    with Simulator(spec) as sim:
+        ref = refiner(sim.model)
+        line = sim.borderline
+    keys = [StepKey(a, s, r) for a, s, r in steps]
+    schedule = ref.schedule(keys, cubes, line)
+    assert schedule.blocked is None, schedule.blocked
+    assert sorted(m.index for m in schedule.moves) == list(range(len(keys)))
+    pending = list(range(len(keys)))
+    for m in schedule.moves:
+        assert m.index in [pending[k] for k in eligible([keys[j] for j in pending])]
+        pending.remove(m.index)
+        assert all(r.clear for r in (*m.clearing, m.motion))

@@ -43,31 +43,37 @@ def find_ways(
     line: LineLike,
     budget: int,
     reserved: Boxes | None,
+    others: bool = False,
 ) -> list[Way]:
     """Ways to make ``action`` on ``symbol`` clear with at most ``budget`` slides, best first.
 
     Fewest slides first, then shortest (module docstring); ``[((), motion)]``
-    when the move is clear as it is, ``[]`` when no way is found.
+    when the move is clear as it is, ``[]`` when no way is found. ``others``:
+    only slides of other cubes opening one of the blocked candidates, even when
+    another candidate is clear already (its destination may block a later step).
     """
     cands = ref._candidates(action, symbol, positions, line, reserved)
     if not len(cands.targets):
         return []
-    if cands.clear[0]:
+    if cands.clear[0] and not others:
         return [((), ref._refinement(cands, 0))]
     if budget <= 0:
         return []
-    found = [
-        ((1, _length(w[0])), w) for w in _own_slides(ref, action, symbol, positions, line, reserved)
-    ]
+    found = (
+        []
+        if others
+        else [
+            ((1, _length(w[0])), w)
+            for w in _own_slides(ref, action, symbol, positions, line, reserved)
+        ]
+    )
     blocked = cands.gaps < ref.corridor.margin
     count = blocked.sum(axis=1)
     order = [int(k) for k in np.argsort(count, kind="stable") if 0 < count[k] <= budget]
     solved: list[np.ndarray] = []
     for k in order[: ref.settings.clearing_candidates]:
-        if len(solved) >= ref.settings.branching or (
-            found and min(f[0][0] for f in found) < count[k]
-        ):
-            break  # enough ways, or fewer slides already found
+        if len(solved) >= ref.settings.branching:
+            break  # enough ways
         if any(np.hypot(*(cands.targets[k] - t)) < DISTINCT_M for t in solved):
             continue  # a destination a found way already goes to
         boxes = footprint_boxes(cands.cube_path[k], cands.hand_path[k], ref.corridor)

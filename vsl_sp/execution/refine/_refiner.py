@@ -254,13 +254,15 @@ class Refiner:
         line: LineLike,
         depth: int | None = None,
         reserved: Boxes | None = None,
+        others: bool = False,
     ) -> list[Way]:
-        """Every way :meth:`clear_way` found, best first."""
+        """Every way :meth:`clear_way` found, best first; ``others``: only slides of other
+        cubes, even when the move is clear as it is (another destination may be better)."""
         budget = self.settings.max_clearing if depth is None else depth
         return _memo(
             self._ways,
-            (budget, _memo_key(action, symbol, positions, line, reserved)),
-            lambda: find_ways(self, action, symbol, positions, line, budget, reserved),
+            (budget, others, _memo_key(action, symbol, positions, line, reserved)),
+            lambda: find_ways(self, action, symbol, positions, line, budget, reserved, others),
             limit=5000,
         )
 

@@ -60,7 +60,10 @@ def _choices(
     if not picks:
         ways = ref.clearing_ways(key.action, key.symbol, pos, line, None, reserved)
         return [ScheduledMove(i, w[0], w[1]) for w in ways[: ref.settings.branching]]
-    picks = []
+    # clear already, but its clear destinations may block a later step: slides of
+    # the cubes in the way of its other destinations first
+    ways = ref.clearing_ways(key.action, key.symbol, pos, line, None, reserved, others=True)
+    picks = [ScheduledMove(i, w[0], w[1]) for w in ways[: ref.settings.branching] if w[0]]
     if ref.settings.max_clearing > 0:
         # or first slide the cube itself (every clear length): another start may
         # leave the later steps' corridors free

@@ -233,7 +233,7 @@ class RefinerSettings:
     max_clearing: int = 2
     lateral_follow: float = 0.5
     branching: int = 4
-    max_expansions: int = 80
+    max_expansions: int = 400
     clearing_candidates: int = 12
     landing: tuple[Landing, ...] = ()
 
