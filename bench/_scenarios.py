@@ -29,10 +29,11 @@ Sets (tasks learned from symbolic demonstrations with :func:`vsl_sp.learning.lea
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import multiprocessing
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -43,6 +44,7 @@ from sim.arm import SimRobot, refiner
 from sim.scene import MAX_BORDERLINE_OFFSET_M, MAX_BORDERLINE_TILT_DEG, REACHABLE_AREA
 from vsl_sp.errors import InfeasibleSceneError, VslError
 from vsl_sp.execution import (
+    ExecutorEvent,
     ExecutorSettings,
     PerceivedScene,
     PlanExecutor,
@@ -50,7 +52,8 @@ from vsl_sp.execution import (
     perceive_with_vsl,
     planning_replanner,
 )
-from vsl_sp.execution.refine import box_gaps, hand_frame
+from vsl_sp.execution.geometry import LineLike
+from vsl_sp.execution.refine import Refiner, Schedule, StepKey, box_gaps, hand_frame
 from vsl_sp.learning import learn_action_models, learn_task
 from vsl_sp.planning import build_task, plan
 from vsl_sp.symbols import ActionModel, Demonstration, Operation, TaskModel, Zone
@@ -179,6 +182,35 @@ def _packed(rng: np.random.Generator, offset: float) -> SceneSpec:
 
 
 @dataclass
+class _TimedRefiner(Refiner):
+    """A :class:`Refiner` whose schedule searches add their wall seconds to ``clock[0]``.
+
+    The executor runs a schedule search before every step (and one before any
+    motion, the feasibility check), outside the step's own ``wall_s``; the bench
+    adds it to the step it leads to. ``clock`` is a dataclass field, so the copies
+    the executor makes with other settings (``dataclasses.replace``) share it.
+    """
+
+    clock: list[float] = field(default_factory=lambda: [0.0])
+
+    def schedule(
+        self,
+        steps: Sequence[StepKey],
+        positions: Mapping[str, tuple[float, float]],
+        line: LineLike,
+    ) -> Schedule:
+        t0 = time.perf_counter()
+        try:
+            return super().schedule(steps, positions, line)
+        finally:
+            self.clock[0] += time.perf_counter() - t0
+
+
+def _timed(ref: Refiner) -> _TimedRefiner:
+    return _TimedRefiner(**{f.name: getattr(ref, f.name) for f in dataclasses.fields(ref) if f.init})
+
+
+@dataclass
 class Trial:
     """One execution judged by ground truth."""
 
@@ -194,6 +226,7 @@ class Trial:
     reordered: bool = False
     action_wall_s: list[float] = field(default_factory=list)
     step_wall_s: list[float] = field(default_factory=list)
+    refine_wall_s: list[float] = field(default_factory=list)
     step_cpu_s: float = 0.0
     execute_wall_s: float = 0.0
     breakdown_s: dict[str, float] = field(default_factory=dict)
@@ -223,6 +256,13 @@ def run_trial(
             )
 
         perceive_s = [0.0]
+        ref = None if legacy else _timed(refiner(sim.model, library.geometry))
+        searched: dict[int, float] = {}  # schedule-search seconds leading to each step
+
+        def on_event(event: ExecutorEvent, payload: Mapping[str, Any]) -> None:
+            if event is ExecutorEvent.STEP_STARTED and ref is not None:
+                searched[int(payload["index"])] = ref.clock[0]
+                ref.clock[0] = 0.0
 
         def perceive(image: Any, camera: Any) -> PerceivedScene:
             t0 = time.perf_counter()
@@ -239,7 +279,8 @@ def run_trial(
             replanner=planning_replanner(models, task),
             ground_truth=lambda: [(p.color, p.zone) for p in sim.cube_poses().values()],
             on_observation=snapshot,
-            refiner=None if legacy else refiner(sim.model, library.geometry),
+            refiner=ref,
+            on_event=on_event,
         )
         try:
             view = executor.look()
@@ -247,11 +288,17 @@ def run_trial(
             steps = plan(build_task(models, state, task)).raise_for_status().steps
             robot.reset_timings()
             perceive_s[0] = 0.0
+            if ref is not None:
+                ref.clock[0] = 0.0
             c0, w0 = time.process_time(), time.perf_counter()
             report = executor.execute(steps, task.goal, view, order=task.order or None)
             out.step_cpu_s = time.process_time() - c0
             out.execute_wall_s = time.perf_counter() - w0
-            out.breakdown_s = {**robot.timings, "perception": perceive_s[0]}
+            out.breakdown_s = {
+                **robot.timings,
+                "perception": perceive_s[0],
+                "refine": sum(searched.values()) + (ref.clock[0] if ref is not None else 0.0),
+            }
         except InfeasibleSceneError as exc:
             out.refused = True
             out.refused_cubes = tuple((exc.details or {}).get("cubes", ()))
@@ -272,7 +319,12 @@ def run_trial(
         out.clearing = report.clearing_moves
         out.steps = len(report.steps)
         out.action_wall_s = [s.action_wall_s for s in report.steps if s.attempts]
-        out.step_wall_s = [s.wall_s for s in report.steps if s.attempts]
+        # a step's wall time includes the schedule search that chose it (and, for the
+        # first, the feasibility check), which the executor runs outside the step
+        out.refine_wall_s = [searched.get(s.index, 0.0) for s in report.steps if s.attempts]
+        out.step_wall_s = [
+            s.wall_s + searched.get(s.index, 0.0) for s in report.steps if s.attempts
+        ]
         for before, after in itertools.pairwise(snaps):
             dist = {k: float(np.linalg.norm(after[k][0] - before[k][0])) for k in before}
             acted = max(dist, key=lambda k: dist[k])
@@ -305,7 +357,7 @@ def summarize(trials: list[Trial]) -> dict[str, Any]:
     n_timed = sum(t.steps for t in timed)
     breakdown: dict[str, float] | None = None
     if n_timed:
-        parts = ("ik", "physics", "render", "perception")
+        parts = ("ik", "physics", "render", "perception", "refine")
         breakdown = {k: sum(t.breakdown_s[k] for t in timed) / n_timed for k in parts}
         total = sum(t.execute_wall_s for t in timed) / n_timed
         breakdown["rest"] = total - sum(breakdown.values())
@@ -333,11 +385,14 @@ def summarize(trials: list[Trial]) -> dict[str, Any]:
         "action_wall_s_p90": q(walls, 90),
         "step_wall_s_median": q(steps, 50),
         "step_wall_s_p90": q(steps, 90),
+        "refine_wall_s_median": q([w for t in trials for w in t.refine_wall_s], 50),
         "step_cpu_s_mean": sum(t.step_cpu_s for t in trials) / n_steps if n_steps else None,
         "step_breakdown_s_mean": breakdown,
         "errors": [t.error for t in trials if t.error],
         "failures": [t.message for t in trials if not t.success and not t.refused][:20],
-        "flip_events": [e for t in trials for e in t.events][:40],
+        "flip_events": [f"trial {i}: {e}" for i, t in enumerate(trials) for e in t.events][:40],
+        "refused_trials": [i for i, t in enumerate(trials) if t.refused],
+        "failed_trials": [i for i, t in enumerate(trials) if not t.success and not t.refused],
     }
 
 

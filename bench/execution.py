@@ -40,13 +40,16 @@ before/after from the same run. Per set: success, bystander zone flips (in
 successful runs), bystanders moved > 5 mm, clearing moves, replans,
 refused-before-motion, and the median and 90th percentile wall time per
 action (the arm's motions of one step: home, primitive, rest) and per
-executed step (perception and bookkeeping included), plus the process CPU
+executed step (perception, bookkeeping and the refinement's schedule search
+that chose the step included), plus the process CPU
 time per step. The per-step breakdown is the mean over every execution of a
 set (from the plan's first step to the final rest): ``ik`` and ``physics``
 (``SimRobot``'s accounting of the differential IK and ``mj_step``),
 ``render`` (overhead camera frames), ``perception`` (the executor's image to
-scene), ``rest`` (everything else: trajectory generation, the control loop's
-Python, refinement, plan checks, bookkeeping). ``--jobs N`` runs a set's
+scene), ``refine`` (the refinement's schedule searches, which the executor runs
+before each step and once before any motion, outside the step's own report),
+``rest`` (everything else: trajectory generation, the control loop's Python,
+plan checks, bookkeeping). ``--jobs N`` runs a set's
 trials in N worker processes; the scenes are drawn in the same order as the
 serial run, so the outcomes are the same (the wall times are not: workers
 share the CPUs).
@@ -307,7 +310,7 @@ def scenarios(args: argparse.Namespace) -> int:
         f"{args.jobs} worker process(es)"
     )
     print("\nwall time per executed step (mean over the sets' executions), seconds:")
-    parts = ("ik", "physics", "render", "perception", "rest", "total")
+    parts = ("ik", "physics", "render", "perception", "refine", "rest", "total")
     print(f"{'set':<16}" + "".join(f"{p:>12}" for p in parts))
     for key, r in results.items():
         b = r.get("step_breakdown_s_mean")
