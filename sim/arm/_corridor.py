@@ -110,25 +110,35 @@ def corridor_geometry(
     )
 
 
+PERCEIVED_EDGE_M = 0.002
+"""How far past :data:`sim.scene.REACHABLE_AREA` a perceived cube centre may lie, metres,
+for the palm limits: the scenes place cubes right at the area's edge and the overhead
+camera put two of them 0.5 and 0.6 mm past it (``bench/execution.py --scenarios crowded``,
+seed 0, trial 17), which left the palm of every pull of the one at ``x_max`` outside the
+limits and the scene refused."""
+
+
 def workspace(
     primitive: PrimitiveGeometry | None = None, corridor: CorridorGeometry | None = None
 ) -> Workspace:
     """Cube centres in :data:`sim.scene.REACHABLE_AREA`; palm points within a push's or
     a pull's approach of it along x and, along y, within a clearing slide's approach of it
     (the side of the hand, ``corridor.slide_lead``, a standoff beside a cube at the
-    area's edge), so a cube there can be slid inward. The arm reaches these palm points
-    with the palm held square to the hand axis (``tests/sim/test_scene_reach.py``)."""
+    area's edge), so a cube there can be slid inward; and :data:`PERCEIVED_EDGE_M` more
+    each way, for a cube at the edge perceived just past it. The arm reaches these palm
+    points with the palm held square to the hand axis (``tests/sim/test_scene_reach.py``)."""
     g = primitive or PrimitiveGeometry()
     a = REACHABLE_AREA
     push = g.cube_half + g.standoff + g.push_face_offset
     pull = g.cube_half + g.standoff + g.pull_face_offset
     lead = corridor.slide_lead if corridor is not None else g.hand_half_width
     side = g.cube_half + g.standoff + lead
+    e = PERCEIVED_EDGE_M
     return Workspace(
         cube_min=(a.x_min, a.y_min),
         cube_max=(a.x_max, a.y_max),
-        palm_min=(a.x_min - push, a.y_min - side),
-        palm_max=(a.x_max + pull, a.y_max + side),
+        palm_min=(a.x_min - push - e, a.y_min - side - e),
+        palm_max=(a.x_max + pull + e, a.y_max + side + e),
     )
 
 
@@ -151,4 +161,11 @@ def refiner(
     )
 
 
-__all__ = ["KNUCKLE_GEOM", "PALM_GEOM", "corridor_geometry", "refiner", "workspace"]
+__all__ = [
+    "KNUCKLE_GEOM",
+    "PALM_GEOM",
+    "PERCEIVED_EDGE_M",
+    "corridor_geometry",
+    "refiner",
+    "workspace",
+]

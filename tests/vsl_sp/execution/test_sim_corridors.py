@@ -286,3 +286,24 @@ def test_bench_scenes_once_refused_are_scheduled_clear(
         assert m.index in [pending[k] for k in eligible([keys[j] for j in pending])]
         pending.remove(m.index)
         assert all(r.clear for r in (*m.clearing, m.motion))
+
+
+def test_a_cube_perceived_just_past_the_reachable_areas_edge_is_still_pulled() -> None:
+    """bench crowded, seed 0, trial 17: blue placed at x_max, perceived 0.5 mm past it
+    (and red 0.6 mm past y_max); every pull of blue was refused as out of reach."""
+    from vsl_sp.execution.refine import StepKey
+    from vsl_sp.table_line import TableLine
+
+    with Simulator(SceneSpec((ObjectSpec("red", Zone.FAR),))) as sim:
+        ref = refiner(sim.model)
+    line = TableLine((0.18144, 0.01185), (0.99939, -0.03502))
+    cubes = {
+        "b_blue": (0.3205, -0.1367),
+        "b_green": (0.0845, -0.3251),
+        "b_orange": (0.1134, -0.1057),
+        "b_red": (0.2895, 0.0006),
+        "b_yellow": (0.0182, -0.1788),
+    }
+    schedule = ref.schedule([StepKey("pull", "b_red"), StepKey("pull", "b_blue")], cubes, line)
+    assert schedule.blocked is None, schedule.blocked
+    assert all(r.clear for m in schedule.moves for r in (*m.clearing, m.motion))
