@@ -207,7 +207,8 @@ class _TimedRefiner(Refiner):
 
 
 def _timed(ref: Refiner) -> _TimedRefiner:
-    return _TimedRefiner(**{f.name: getattr(ref, f.name) for f in dataclasses.fields(ref) if f.init})
+    init = {f.name: getattr(ref, f.name) for f in dataclasses.fields(ref) if f.init}
+    return _TimedRefiner(**init)
 
 
 @dataclass

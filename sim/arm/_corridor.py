@@ -115,7 +115,10 @@ PERCEIVED_EDGE_M = 0.002
 for the palm limits: the scenes place cubes right at the area's edge and the overhead
 camera put two of them 0.5 and 0.6 mm past it (``bench/execution.py --scenarios crowded``,
 seed 0, trial 17), which left the palm of every pull of the one at ``x_max`` outside the
-limits and the scene refused."""
+limits and the scene refused. A clearing slide can also land a cube just past it: in
+``order4`` trial 23 a slide of blue near ``x_max`` landed 2.5 cm further from the robot
+than predicted, 1 mm past the edge; with no pull left inside the limits the executor fell
+back to the unrefined straight pull, which pushed green 4 cm onto the line."""
 
 
 def workspace(

@@ -204,8 +204,12 @@ REFUSED_SCENES = [
             "orange": (0.2295, -0.2649),
             "purple": (0.0768, -0.2361),
         },
-        [("pull", "red", None), ("pull", "orange", None), ("pull", "green", None)]
-        + [("pull", "blue", None)],
+        [
+            ("pull", "red", None),
+            ("pull", "orange", None),
+            ("pull", "green", None),
+            ("pull", "blue", None),
+        ],
     ),
     (
         "crowded",
@@ -220,8 +224,13 @@ REFUSED_SCENES = [
             "orange": (0.1533, -0.3570),
             "purple": (0.2999, -0.2076),
         },
-        [("pull", "red", None), ("pull", "purple", None), ("pull", "orange", None)]
-        + [("pull", "green", None), ("pull", "blue", None)],
+        [
+            ("pull", "red", None),
+            ("pull", "purple", None),
+            ("pull", "orange", None),
+            ("pull", "green", None),
+            ("pull", "blue", None),
+        ],
     ),
     (
         "order4",
