@@ -316,3 +316,17 @@ def test_a_cube_perceived_just_past_the_reachable_areas_edge_is_still_pulled() -
     schedule = ref.schedule([StepKey("pull", "b_red"), StepKey("pull", "b_blue")], cubes, line)
     assert schedule.blocked is None, schedule.blocked
     assert all(r.clear for m in schedule.moves for r in (*m.clearing, m.motion))
+
+
+def test_a_cube_a_slide_left_past_the_reachable_area_is_still_pulled_clear() -> None:
+    """bench mixed3, seed 0, trial 17: a clearing slide of red near x_max landed 1.9 cm
+    past it; with no pull inside the palm limits the executor fell back to the unrefined
+    straight pull, which dragged blue 10 cm from far to near."""
+    from vsl_sp.table_line import TableLine
+
+    with Simulator(SceneSpec((ObjectSpec("red", Zone.FAR),))) as sim:
+        ref = refiner(sim.model)
+    line = TableLine((0.14027, -0.18), (0.99928, -0.03782))
+    cubes = {"b_blue": (0.1942, -0.098), "b_green": (0.0859, -0.0225), "b_red": (0.3388, -0.1378)}
+    r = ref.refine("pull", "b_red", cubes, line)
+    assert r is not None and r.clear, r

@@ -31,6 +31,7 @@ table edge) and every palm point of the corridor in ``palm_min .. palm_max``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -116,6 +117,28 @@ class Workspace:
     def palms_inside(self, xy: FloatArray) -> NDArray[np.bool_]:
         """Which of ``xy`` (shape (..., 2)) are reachable palm points."""
         return np.all((xy >= np.asarray(self.palm_min)) & (xy <= np.asarray(self.palm_max)), -1)
+
+    def reaching(self, cube: FloatArray) -> Workspace:
+        """This workspace with the palm limits moved out by how far ``cube`` lies past the
+        cube limits: a cube a clearing slide (or perception) left just outside the area
+        is reached where it is, which the unrefined move would do anyway.
+
+        >>> w = Workspace((0.0, 0.0), (1.0, 1.0), (-0.1, -0.1), (1.1, 1.1))
+        >>> w.reaching(np.array([1.02, 0.5])).palm_max
+        (1.12, 1.1)
+        """
+        c = np.asarray(cube, dtype=np.float64)
+        below = np.minimum(c - np.asarray(self.cube_min), 0.0)
+        above = np.maximum(c - np.asarray(self.cube_max), 0.0)
+        if not below.any() and not above.any():
+            return self
+        lo = np.asarray(self.palm_min) + below
+        hi = np.asarray(self.palm_max) + above
+        return dataclasses.replace(
+            self,
+            palm_min=(float(lo[0]), float(lo[1])),
+            palm_max=(round(float(hi[0]), 12), round(float(hi[1]), 12)),
+        )
 
 
 def box_gaps(

@@ -125,7 +125,7 @@ class Refiner:
         palms = hand_points(reach, end, dirs, p)
         keep = (
             self.workspace.cubes_inside(targets)
-            & self.workspace.palms_inside(palms).all(-1)
+            & self.workspace.reaching(c).palms_inside(palms).all(-1)
             & (offset <= g.hand_half_width - g.cube_half)  # the hand's face covers the cube's
         )
         names = tuple(sorted(o for o in positions if o != symbol))
