@@ -174,9 +174,10 @@ def _packed(rng: np.random.Generator, offset: float) -> SceneSpec:
     objs = [ObjectSpec(COLOURS[i], wall_zone, wall_x, y0 + i * pitch) for i in range(5)]
     movers = int(rng.integers(1, 3))
     ys = rng.choice(np.arange(5), size=movers, replace=False)
+    shift = float(rng.uniform(-0.01, 0.01))  # one for all: two movers keep the wall's pitch
     for j, i in enumerate(sorted(ys)):
         x = line_x + 0.1  # across the line, behind the wall
-        y = y0 + i * pitch + float(rng.uniform(-0.01, 0.01))
+        y = y0 + i * pitch + shift
         objs.append(ObjectSpec(("cyan", "magenta")[j], other_zone, x, y))
     return SceneSpec(tuple(objs), seed=int(rng.integers(1 << 31)), borderline_offset=offset)
 
