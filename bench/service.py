@@ -199,12 +199,12 @@ class _Jobs:
     the number of workers).
     """
 
-    def __init__(self, tmp: Path, redis_url: str | None) -> None:
+    def __init__(self, tmp: Path, redis_url: str | None, database_url: str | None = None) -> None:
         self.tmp = tmp
         self.embedded = redis_url is None
         self.env = {
             **os.environ,
-            "VSL_SP_DATABASE_URL": f"sqlite:///{tmp / 'jobs.db'}",
+            "VSL_SP_DATABASE_URL": database_url or f"sqlite:///{tmp / 'jobs.db'}",
             "VSL_SP_ARTIFACTS_DIR": str(tmp / "artifacts"),
             "VSL_SP_BROKER_URL": redis_url or "",
             "VSL_SP_LOCAL_WORKERS": "1",
@@ -396,7 +396,7 @@ def bench_jobs(args: argparse.Namespace) -> dict[str, Any]:
     out: dict[str, Any] = {}
     lat: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="vsl-sp-bench-jobs-") as d:
-        j = _Jobs(Path(d), None if args.embedded else args.redis_url)
+        j = _Jobs(Path(d), None if args.embedded else args.redis_url, args.database_url)
         out["queue"] = "embedded pool" if args.embedded else "rq"
         try:
             plan_body = {"scene_id": j.plan_scene}
@@ -789,6 +789,10 @@ def main(argv: list[str] | None = None) -> int:
         "--busy-rounds", type=int, default=3, help="--jobs: rounds of two executions at once"
     )
     ap.add_argument("--redis-url", default="redis://127.0.0.1:6379/1", help="--jobs: the broker")
+    ap.add_argument(
+        "--database-url",
+        help="--jobs: the shared database, an empty one (default: a fresh SQLite file)",
+    )
     ap.add_argument(
         "--embedded",
         action="store_true",
