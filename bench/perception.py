@@ -282,6 +282,16 @@ def accuracy(n_scenes: int, seed: int) -> tuple[dict[str, Tally], list[float], l
     return tallies, render_s, samples
 
 
+def timing_stats(key: str, walls: list[float], cpus: list[float]) -> dict[str, float]:
+    """Wall and CPU median and p90 in ms of timed calls (seconds), keyed ``{key}_...``."""
+    return {
+        f"{key}_ms_median": 1e3 * statistics.median(walls),
+        f"{key}_ms_p90": 1e3 * float(np.percentile(walls, 90)),
+        f"{key}_cpu_ms_median": 1e3 * statistics.median(cpus),
+        f"{key}_cpu_ms_p90": 1e3 * float(np.percentile(cpus, 90)),
+    }
+
+
 def speed(samples: list[Any], runs: int) -> dict[str, float]:
     """Median and 90th-percentile ms per pair and per scene, single-threaded.
 
@@ -316,10 +326,7 @@ def speed(samples: list[Any], runs: int) -> dict[str, float]:
                         perceive_pair(pre, post, cam, cache=cache)
                 walls.append(time.perf_counter() - w0)
                 cpus.append(time.process_time() - c0)
-            out[f"{cam_name}_{kind}_ms_median"] = 1e3 * statistics.median(walls)
-            out[f"{cam_name}_{kind}_ms_p90"] = 1e3 * float(np.percentile(walls, 90))
-            out[f"{cam_name}_{kind}_cpu_ms_median"] = 1e3 * statistics.median(cpus)
-            out[f"{cam_name}_{kind}_cpu_ms_p90"] = 1e3 * float(np.percentile(cpus, 90))
+            out.update(timing_stats(f"{cam_name}_{kind}", walls, cpus))
     return out
 
 
@@ -472,10 +479,7 @@ def appearance_speed(seeds: dict[str, list[int]], runs: int) -> dict[str, float]
                     perceive_pair(c.pre, c.post, c.camera_model, cache=cache)
                 walls.append(time.perf_counter() - w0)
                 cpus.append(time.process_time() - c0)
-            out[f"{cam_name}_{mode}_ms_median"] = 1e3 * statistics.median(walls)
-            out[f"{cam_name}_{mode}_ms_p90"] = 1e3 * float(np.percentile(walls, 90))
-            out[f"{cam_name}_{mode}_cpu_ms_median"] = 1e3 * statistics.median(cpus)
-            out[f"{cam_name}_{mode}_cpu_ms_p90"] = 1e3 * float(np.percentile(cpus, 90))
+            out.update(timing_stats(f"{cam_name}_{mode}", walls, cpus))
     return out
 
 
