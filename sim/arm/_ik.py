@@ -43,6 +43,10 @@ try:  # mink's compiled Lie-group operations, as mink.FrameTask itself uses them
 except ImportError:  # pragma: no cover - older mink: FrameTask.compute_qp_residual
     _lie = None  # type: ignore[assignment]
 
+#: Joint types with one degree of freedom whose posture error and limit step are plain
+#: differences of qpos (the closed form handles only these).
+_ONE_DOF = frozenset({int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)})
+
 
 def palm_toward_robot(tilt_rad: float) -> tuple[tuple[float, ...], ...]:
     """Palm site rotation with the palm facing the robot and the knuckle bar level.
@@ -93,8 +97,9 @@ class IKSettings:
     solver
         qpsolvers backend name.
     closed_form
-        Solve the QP as a linear system when no joint limit is reached (the
-        same optimum, see the module docstring); ``False``: always the QP solver.
+        Solve the QP with :func:`box_qp` (the same optimum, certified by a KKT
+        check, joint limits included; see the module docstring), falling back
+        to the QP solver when the check fails; ``False``: always the QP solver.
     orientation_target
         Palm site rotation (site-to-world, row-major 3x3 as nested tuples) the
         orientation task pulls toward; ``None``: the site rotation at home.
@@ -189,7 +194,7 @@ class PalmIK:
         self._lo = np.full(model.nv, -mujoco.mjMAXVAL)
         self._hi = np.full(model.nv, mujoco.mjMAXVAL)
         self.solver_calls = 0
-        """Control steps whose IK went to the QP solver (a joint limit was reached)."""
+        """Control steps whose IK went to the QP solver (closed form off, or its check failed)."""
         self.reset(self.configuration.q, self._home)
 
     def _free_joint_data(
@@ -200,10 +205,9 @@ class PalmIK:
         The qpos addresses are ``None`` (closed form off) unless every IK joint
         is a hinge or slide, whose posture error is a plain difference.
         """
-        one_dof = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
         jnts = model.dof_jntid[self._free]
         cost = np.asarray(posture_cost, dtype=np.float64)[self._free].copy()
-        if not all(int(model.jnt_type[j]) in one_dof for j in jnts):
+        if not all(int(model.jnt_type[j]) in _ONE_DOF for j in jnts):
             return None, cost
         return np.asarray(model.jnt_qposadr[jnts], dtype=np.intp), cost
 
@@ -432,10 +436,9 @@ def _limit_box(
     gain (upper - q)`` (``mink.ConfigurationLimit``). ``None`` when a limited
     joint is not a hinge or slide (the QP solver then always runs).
     """
-    one_dof = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
     dofs = np.asarray(limit.indices, dtype=np.intp)
     jnts = model.dof_jntid[dofs]
-    if not all(int(model.jnt_type[j]) in one_dof for j in jnts):
+    if not all(int(model.jnt_type[j]) in _ONE_DOF for j in jnts):
         return None
     qadr = np.asarray(model.jnt_qposadr[jnts], dtype=np.intp)
     lower = np.asarray(limit.lower[qadr], dtype=np.float64)
